@@ -42,12 +42,9 @@ set_target_properties(excahyd PROPERTIES
   BUILD_WITH_INSTALL_RPATH ON)
 
 install(TARGETS excahyd LIBRARY DESTINATION .)
-# machine models and scenarios (present once the plugin and CLI issues add them)
-foreach(dir mjcf scenarios)
-  if(EXISTS "${CMAKE_SOURCE_DIR}/${dir}")
-    install(DIRECTORY ${dir}/ DESTINATION ${dir} FILES_MATCHING PATTERN "*.xml" PATTERN "*.toml"
-            PATTERN "*.src.xml" EXCLUDE)
-  endif()
-endforeach()
+# machine models, and scenarios with the CSV input files they name
+install(DIRECTORY mjcf/ DESTINATION mjcf FILES_MATCHING PATTERN "*.xml" PATTERN "*.src.xml" EXCLUDE)
+install(DIRECTORY scenarios/ DESTINATION scenarios FILES_MATCHING PATTERN "*.toml" PATTERN "*.csv"
+        PATTERN "*.xml")
 # the public header, for C/C++ hosts and for the cffi bindings (one source of truth)
 install(FILES csrc/exh.h DESTINATION include)

@@ -159,12 +159,13 @@ class Circuit:
         seen, todo = {node}, [node]
         while todo:
             for nb in links.get(todo.pop(), ()):
-                if nb not in seen and not self._is_tank(nb):
+                if nb not in seen and not self.is_tank(nb):
                     seen.add(nb)
                     todo.append(nb)
         return sorted(seen)
 
-    def _is_tank(self, node: str) -> bool:
+    def is_tank(self, node: str) -> bool:
+        """Whether a node is a tank (fixed pressure, no volume state)."""
         return node in self.element_names and self.element_type(node) == "tank"
 
     def _element(self, element: str) -> int:

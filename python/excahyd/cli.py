@@ -1,13 +1,26 @@
-"""Command line: ``excahyd circuit`` steps a standalone circuit and reports where the energy went.
+"""The ``excahyd`` command line.
 
-Every user error ends in one line on stderr naming what is wrong, and exit status 2.
+    excahyd run [SCENARIO] [-o OUT.rrd] [--csv OUT.csv] [--plot OUT.png] [--set K=V]...
+                [--duration S] [--rate HZ]
+    excahyd list                      shipped scenarios and models
+    excahyd info MODEL                circuit elements, parameters, bindings, signals
+    excahyd view MODEL                MuJoCo's viewer with keyboard control of the spools
+    excahyd play RUN.rrd [--serve]    open a recording in the rerun viewer
+    excahyd export RUN.rrd --csv OUT.csv
+    excahyd compare A.rrd B.rrd [--plot OUT.png]
+    excahyd circuit [NAME|FILE]       step a standalone circuit with constant inputs
+
+Every user error ends in one line on stderr naming the file and key or the option, and exit
+status 2; never a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import difflib
+import importlib
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -15,6 +28,9 @@ import numpy as np
 
 from .circuit import Circuit, NetlistError
 from .models import circuit_names, circuit_path
+
+DEFAULT_SCENARIO = "dig_and_dump"
+DEFAULT_RRD = "excahyd-run.rrd"
 
 
 class UsageError(Exception):
@@ -43,8 +59,11 @@ def _float(value: str, what: str) -> float:
     return v
 
 
+# ---- excahyd circuit ------------------------------------------------------------------------
+
 def build_circuit(name: str, overrides: list[str]) -> Circuit:
     """Load a shipped circuit or netlist file and apply ``element.parameter=value`` overrides."""
+    from .simulate import override_parameter
     try:
         path = circuit_path(name)
     except FileNotFoundError as e:
@@ -52,16 +71,12 @@ def build_circuit(name: str, overrides: list[str]) -> Circuit:
     c = Circuit.from_file(path)
     for ov in overrides:
         k, v = _keyvalue(ov, "--set")
-        if "." not in k:
-            raise UsageError(f"--set '{ov}': write element.parameter=value")
-        if k.split(".")[0] not in c.element_names and k.split(".")[0] not in ("fluid", "solver"):
-            raise UsageError(f"--set '{ov}': no element '{k.split('.')[0]}'"
-                             f"{_near(k.split('.')[0], c.element_names)}")
-        c = c.override(k, v)
+        c = override_parameter(c, k, v, f"--set '{ov}'")
     return c
 
 
 def cmd_circuit(args: argparse.Namespace) -> int:
+    from .energy import energy_balance, format_balance
     c = build_circuit(args.circuit, args.set)
     for inp in args.input:
         k, v = _keyvalue(inp, "--input")
@@ -95,29 +110,223 @@ def cmd_circuit(args: argparse.Namespace) -> int:
     for nd in c.node_names:
         peak = rows[:, c.signal_names.index(nd + ".p")].max()
         print(f"  {nd:14s} {s[nd + '.p'] / 1e6:10.4f}   peak {peak / 1e6:10.4f}")
-    w_in = sum(v for k, v in s.items() if k.endswith(".W") and _is_pump(c, k))
-    print(f"\npump work {w_in / 1e3:.3f} kJ, where it went [kJ]:")
-    parts = {k[:-2]: v for k, v in s.items() if k.endswith(".E") and k[:-2] not in c.node_names}
-    for k, v in sorted(parts.items(), key=lambda kv: -abs(kv[1])):
-        if abs(v) > 1e-9 * max(abs(w_in), 1.0):
-            print(f"  {k:14s} {v / 1e3:10.4f}  loss")
-    for k, v in s.items():
-        if k.endswith(".W") and not _is_pump(c, k):
-            print(f"  {k[:-2]:14s} {v / 1e3:10.4f}  work delivered")
-    stored = sum(s[nd + ".E"] for nd in c.node_names)
-    print(f"  {'nodes':14s} {stored / 1e3:10.4f}  compression energy stored and tank")
+    types = {e: c.element_type(e) for e in c.element_names}
+    print()
+    print("\n".join(format_balance(energy_balance(s, types, c.node_names))))
     if args.csv:
         print(f"\nwrote {args.csv} ({n + 1} rows, {len(c.signal_names)} signals)")
     return 0
 
 
-def _is_pump(c: Circuit, key: str) -> bool:
-    return key[:-2] + ".Qi" in c.signal_names
+# ---- excahyd run ----------------------------------------------------------------------------
+
+class _Progress:
+    """A one-line progress bar on a terminal (stderr); silent otherwise."""
+
+    def __init__(self, label: str) -> None:
+        self.on = sys.stderr.isatty()
+        self.label = label
+
+    def __call__(self, t: float, total: float) -> None:
+        if not self.on:
+            return
+        k = int(30 * t / total)
+        sys.stderr.write(f"\r{self.label} [{'#' * k}{'.' * (30 - k)}] {t:6.2f}/{total:g} s")
+        sys.stderr.flush()
+
+    def done(self) -> None:
+        if self.on:
+            sys.stderr.write("\r" + " " * (len(self.label) + 50) + "\r")
+            sys.stderr.flush()
 
 
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="excahyd", description="Hydraulic excavator simulator.")
+def cmd_run(args: argparse.Namespace) -> int:
+    from . import record
+    from .scenario import load_scenario
+    from .simulate import Simulation
+    from .summary import format_summary, summarize
+    t_start = time.perf_counter()
+    # rerun takes most of a second to import: do it on the other core while the machine runs
+    threading.Thread(target=importlib.import_module, args=("rerun",), daemon=True).start()
+    sc = load_scenario(args.scenario)
+    overrides = [_keyvalue(s, "--set") for s in args.set]
+    for k, _ in overrides:
+        if k.count(".") != 1:
+            raise UsageError(f"--set '{k}': write element.parameter=value")
+    if args.duration is not None and not args.duration > 0:
+        raise UsageError(f"--duration {args.duration:g}: must be positive (s)")
+    if args.rate is not None and not args.rate > 0:
+        raise UsageError(f"--rate {args.rate:g}: must be positive (Hz)")
+    out = Path(args.output) if args.output else Path.cwd() / DEFAULT_RRD
+    for p, what in ((out, "-o"), (args.csv, "--csv"), (args.plot, "--plot")):
+        if p is not None and not Path(p).resolve().parent.is_dir():
+            raise UsageError(f"{what} {p}: no such folder {Path(p).resolve().parent}")
+    sim = Simulation(sc, overrides, args.duration)
+    for w in sim.warnings:
+        print(f"excahyd: warning: {w}", file=sys.stderr)
+    progress = _Progress(sc.name)
+    try:
+        res = sim.run(progress=progress)
+    finally:
+        progress.done()
+    h = res.model.opt.timestep
+    rows = record.thin(len(res.time), h, args.rate)
+    table = record.table_from_result(res, rows)
+    summ = summarize(table, res.circuit)
+    lines = format_summary(summ)
+    t_rec = time.perf_counter()
+    head = (f"{sc.name} ({Path(sc.model).stem}): {summ.duration:g} s simulated in "
+            f"{res.wall_sim:.2f} s of stepping (real-time factor {summ.duration / res.wall_sim:.0f}x,"
+            f" {len(res.time) - 1} steps of {h * 1e3:g} ms)")
+    about = "\n".join([f"# {sc.name}", "", sc.description, "", "```", head, *lines, "```",
+                       "", "## scenario file", "", "```toml", sc.path.read_text(), "```"])
+    record.write_rrd(out, res, rows, about=about)
+    if args.csv:
+        record.write_csv(Path(args.csv), table.time_ns, table.names, table.units, table.values)
+    if args.plot:
+        from .plots import plot_run
+        plot_run(Path(args.plot), table, res.circuit, title=f"{sc.name}: {sc.description}")
+    t_end = time.perf_counter()
+    print(head)
+    print(f"wall time {t_end - t_start:.2f} s: setup {res.wall_setup:.2f} s, stepping "
+          f"{res.wall_sim:.2f} s, recording {t_end - t_rec:.2f} s")
+    print("\n".join(lines))
+    print()
+    size = out.stat().st_size / 1e6
+    print(f"wrote {out} ({size:.1f} MB, {len(rows)} instants, {len(table.names)} series); "
+          f"open it with: excahyd play {out}")
+    if args.csv:
+        print(f"wrote {args.csv}")
+    if args.plot:
+        print(f"wrote {args.plot}")
+    return 0
+
+
+# ---- list, export, compare -------------------------------------------------------------------
+
+def cmd_list(args: argparse.Namespace) -> int:
+    from .machine import MODELS
+    from .scenario import load_scenario, scenario_names
+    print("scenarios (excahyd run NAME):")
+    for n in scenario_names():
+        sc = load_scenario(n)
+        print(f"  {n:24s} {Path(sc.model).stem:14s} {sc.duration:6g} s  {sc.description}")
+    print("\nmodels (excahyd info NAME, excahyd view NAME):")
+    for n in MODELS:
+        print(f"  {n}")
+    print("\ncircuits (excahyd circuit NAME):")
+    for n in circuit_names():
+        print(f"  {n}")
+    return 0
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from . import record
+    tb = record.read_table(Path(args.recording))
+    if not Path(args.csv).resolve().parent.is_dir():
+        raise UsageError(f"--csv {args.csv}: no such folder")
+    record.write_csv(Path(args.csv), tb.time_ns, tb.names, tb.units, tb.values)
+    print(f"wrote {args.csv} ({len(tb.time_ns)} rows, {len(tb.names)} series)")
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from . import record
+    a = record.read_table(Path(args.a))
+    b = record.read_table(Path(args.b))
+    common, ia, ib = np.intersect1d(a.time_ns, b.time_ns, return_indices=True)
+    if len(common) == 0:
+        raise UsageError(f"{args.a} and {args.b} share no recorded instant")
+    bi = {n: k for k, n in enumerate(b.names)}
+    rows = []
+    for k, n in enumerate(a.names):
+        if n not in bi:
+            continue
+        xa, xb = a.values[ia, k], b.values[ib, bi[n]]
+        d = np.abs(xb - xa)
+        i = int(np.argmax(d))
+        span = float(np.ptp(xa)) or max(float(np.max(np.abs(xa))), 1e-300)
+        rows.append((float(d[i]) / span, n, a.units[k], float(d[i]), float(common[i]) / 1e9))
+    rows.sort(key=lambda r: -r[0])
+    only_a = sorted(set(a.names) - set(b.names))
+    only_b = sorted(set(b.names) - set(a.names))
+    print(f"{args.a} vs {args.b}: {len(common)} common instants, {len(rows)} common series")
+    print("largest differences (|B - A| at its worst instant; relative to A's range):")
+    for rel, n, unit, d, t in rows[:args.top]:
+        print(f"  {n:24s} {d:12.5g} {unit:8s} at {t:8.3f} s   {rel:9.2e} of range")
+    if only_a:
+        print(f"only in {args.a}: {', '.join(only_a[:10])}{' ...' if len(only_a) > 10 else ''}")
+    if only_b:
+        print(f"only in {args.b}: {', '.join(only_b[:10])}{' ...' if len(only_b) > 10 else ''}")
+    if args.plot:
+        from .plots import plot_compare
+        plot_compare(Path(args.plot), a, b, [r[1] for r in rows[:6]], args.a, args.b)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+# ---- info, view, play ---------------------------------------------------------------------
+
+def cmd_info(args: argparse.Namespace) -> int:
+    from .info import describe
+    print(describe(args.model))
+    return 0
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    from .viewer import view
+    return view(args.model)
+
+
+def cmd_play(args: argparse.Namespace) -> int:
+    from .viewer import play
+    return play(Path(args.recording), serve=args.serve, port=args.port)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="excahyd", description="Hydraulic excavator simulator: "
+                                "MuJoCo multibody models driven by a stiff hydraulic circuit.")
     sub = p.add_subparsers(dest="command", required=True)
+
+    pr = sub.add_parser("run", help="run a scenario, record it to rerun (.rrd), summarise")
+    pr.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO,
+                    help=f"shipped scenario name or .toml file (default {DEFAULT_SCENARIO}; "
+                         "excahyd list shows them)")
+    pr.add_argument("-o", "--output", metavar="OUT.rrd",
+                    help=f"recording to write (default ./{DEFAULT_RRD})")
+    pr.add_argument("--csv", metavar="OUT.csv", help="also write every series as CSV")
+    pr.add_argument("--plot", metavar="OUT.png",
+                    help="also plot pressures, extensions and pump flows to a PNG")
+    pr.add_argument("--set", action="append", default=[], metavar="ELEMENT.PARAM=VALUE",
+                    help="override a circuit parameter (SI units; tables as [x:y,...])")
+    pr.add_argument("--duration", type=float, metavar="S", help="simulated time, s")
+    pr.add_argument("--rate", type=float, metavar="HZ",
+                    help="record about HZ instants a second (default: every step)")
+
+    sub.add_parser("list", help="shipped scenarios, models and circuits")
+
+    pi = sub.add_parser("info", help="a model's circuit, parameters, bindings and signals")
+    pi.add_argument("model", help="shipped model name or MJCF file")
+    pv = sub.add_parser("view", help="MuJoCo's viewer with keyboard spool control (needs a "
+                                     "screen)")
+    pv.add_argument("model", nargs="?", default="excavator20t",
+                    help="shipped model name or MJCF file")
+    pp = sub.add_parser("play", help="open a recording in the rerun viewer")
+    pp.add_argument("recording", help="an .rrd file")
+    pp.add_argument("--serve", action="store_true",
+                    help="serve it to a web browser on localhost (no screen needed)")
+    pp.add_argument("--port", type=int, default=9090, help="web viewer port (with --serve)")
+
+    pe = sub.add_parser("export", help="a recording's series as CSV")
+    pe.add_argument("recording", help="an .rrd file written by excahyd run")
+    pe.add_argument("--csv", required=True, metavar="OUT.csv", help="CSV file to write")
+
+    pc2 = sub.add_parser("compare", help="the largest differences between two recordings")
+    pc2.add_argument("a", metavar="A.rrd")
+    pc2.add_argument("b", metavar="B.rrd")
+    pc2.add_argument("--top", type=int, default=20, help="series to list (default 20)")
+    pc2.add_argument("--plot", metavar="OUT.png", help="plot the most different series")
+
     pc = sub.add_parser("circuit", help="step a standalone circuit with constant inputs")
     pc.add_argument("circuit", nargs="?", default="rig_cylinder",
                     help=f"shipped circuit ({', '.join(circuit_names())}) or netlist file")
@@ -129,19 +338,37 @@ def main(argv: list[str] | None = None) -> int:
                     help="hold an input (e.g. P1.cmd=1, lift.v=0.05); default for the rig: "
                          "P1.cmd=1 (stall against the relief)")
     pc.add_argument("--csv", type=Path, help="write every signal at every step")
-    args = p.parse_args(argv)
+    return p
+
+
+_COMMANDS = {"run": cmd_run, "list": cmd_list, "info": cmd_info, "view": cmd_view,
+             "play": cmd_play, "export": cmd_export, "compare": cmd_compare,
+             "circuit": cmd_circuit}
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    if args.command == "circuit" and args.input is None:
+        args.input = ["P1.cmd=1"] if args.circuit == "rig_cylinder" else []
+    from .record import RecordingError
+    from .scenario import ScenarioError
+    from .simulate import RunError
+    user_errors = (UsageError, NetlistError, ScenarioError, RunError, RecordingError)
     try:
-        if args.command == "circuit":
-            if args.input is None:
-                args.input = ["P1.cmd=1"] if args.circuit == "rig_cylinder" else []
-            return cmd_circuit(args)
-    except (UsageError, NetlistError) as e:
+        return _COMMANDS[args.command](args)
+    except user_errors as e:
         print(f"excahyd: {e}", file=sys.stderr)
+        return 2
+    except FileNotFoundError as e:
+        print(f"excahyd: {e.filename + ': ' if e.filename else ''}{e.strerror or e}",
+              file=sys.stderr)
         return 2
     except OSError as e:
         print(f"excahyd: {e.filename or ''}: {e.strerror}", file=sys.stderr)
         return 2
-    return 0
+    except KeyboardInterrupt:
+        print("excahyd: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -1,0 +1,530 @@
+"""Run a scenario: build the machine, set its initial state, step it, collect every signal.
+
+``Simulation(scenario, overrides)`` compiles the scenario's model with the parameter
+overrides applied to the netlist in its plugin config and with sensors added for what a run
+records: the plugin's signal sensor, the hinge and slide joints' positions and velocities,
+every body's pose and every site's position. ``run()`` steps it inside ``mujoco.rollout``
+(no Python in the loop) in chunks, between which it reports progress and switches the
+payload, and returns a ``Result``.
+
+Instants: row i of a Result is the state at t_i = i h. The sensors are evaluated inside
+``mj_step`` before the state advances, so the rollout's sensor row i is t_i; the last row
+(t_n) comes from ``mj_forward`` on the final state. ``ctrl.*`` row i is the command applied
+during the step that starts at t_i.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import re
+import time
+import warnings
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import mujoco.rollout
+import numpy as np
+
+from .circuit import Circuit, NetlistError
+from .machine import PLUGIN, equilibrate, model_path
+from .scenario import Scenario, ScenarioError, Waveform, spool_to_command
+
+
+class RunError(RuntimeError):
+    """A run that cannot start or did not finish cleanly (one line, exit status 2)."""
+
+
+@contextlib.contextmanager
+def capture_warnings() -> Iterator[list[str]]:
+    """Collect MuJoCo's warnings (its own and the plugin's ``mju_warning``) instead of letting
+    them print: C-level ones through ``mju_user_warning``, those the bindings turn into
+    Python warnings (at compile) through ``warnings``."""
+    caught: list[str] = []
+    old = mujoco.get_mju_user_warning()
+    log = mujoco.MjLogConfig.get()
+    console, file = log.logto_console, log.logto_file
+    log.logto_console = log.logto_file = False   # no console echo, no MUJOCO_LOG.TXT
+    log.set()
+    mujoco.set_mju_user_warning(lambda msg: caught.append(str(msg).strip()))
+    try:
+        with warnings.catch_warnings(record=True) as py:
+            warnings.simplefilter("always")
+            yield caught
+        caught += [str(w.message).strip() for w in py]
+    finally:
+        mujoco.set_mju_user_warning(old)
+        log.logto_console, log.logto_file = console, file
+        log.set()
+
+
+@dataclass(frozen=True)
+class Channel:
+    """One recorded series: ``name`` (``boomL.pA``), SI ``unit``, the machine function it
+    belongs to (``boom``, ``pumps``, ``machine``) and its quantity (``pressure``, ...)."""
+
+    name: str
+    unit: str
+    group: str
+    quantity: str
+
+
+@dataclass
+class Result:
+    """A finished run. ``values[i, k]`` is channel k at ``time[i]``; poses are per body."""
+
+    scenario: Scenario
+    model: mujoco.MjModel
+    circuit: Circuit
+    time: np.ndarray                      # s, n + 1 instants
+    channels: list[Channel]
+    values: np.ndarray                    # (n + 1, nchannel), SI units
+    body_pos: np.ndarray                  # (n + 1, nbody, 3) world positions, m
+    body_quat: np.ndarray                 # (n + 1, nbody, 4) world orientations (w, x, y, z)
+    site_pos: np.ndarray                  # (n + 1, nsite, 3) world positions, m
+    wall_sim: float                       # s of wall time spent stepping
+    wall_setup: float                     # s of wall time to compile and initialise
+    groups: dict[str, str]                # circuit element or node -> function group
+
+    def column(self, name: str) -> np.ndarray:
+        return self.values[:, self._index[name]]
+
+    def __post_init__(self) -> None:
+        self._index = {c.name: k for k, c in enumerate(self.channels)}
+
+    @property
+    def names(self) -> list[str]:
+        return [c.name for c in self.channels]
+
+
+_QUANTITY = {"Pa": "pressure", "m^3/s": "flow", "m/s": "velocity", "N": "force",
+             "N*m": "torque", "J": "energy", "W": "power", "m^2": "area", "m^3": "volume",
+             "m^3/rev": "displacement", "rad/s": "speed", "rad": "angle", "-": "state"}
+
+
+def _quantity(name: str, unit: str, etype: str | None) -> str:
+    if unit == "m":
+        return {"cylinder": "extension", "section": "spool"}.get(etype or "", "position")
+    return _QUANTITY.get(unit, unit)
+
+
+def function_groups(c: Circuit) -> dict[str, str]:
+    """Assign every element and node of a circuit to a machine function: each actuator
+    (cylinder or motor) with the lines, holding and port valves that reach it through
+    orifices, and the section that drives it; actuators sharing their lines (twin boom
+    cylinders) form one function named by their common prefix (``boomL``, ``boomR`` ->
+    ``boom``). Everything else (pumps, their reliefs, galleries, return) is ``pumps``."""
+    acts = [e for e in c.element_names if c.element_type(e) in ("cylinder", "motor")]
+    node_sets: list[tuple[list[str], set[str]]] = []
+    for a in acts:
+        ports = c.ports(a)
+        nodes: set[str] = set()
+        for p in ("A", "B"):
+            nodes |= set(c.joined_by_orifices(ports[p]))
+        # holding valves join line nodes too (pilot-operated check on the load side)
+        grown = True
+        while grown:
+            grown = False
+            for e in c.element_names:
+                if c.element_type(e) != "holding":
+                    continue
+                pn = c.ports(e)
+                ends = {pn.get("in"), pn.get("out")}
+                if ends & nodes and not ends <= nodes:
+                    for n in ends - {None}:
+                        nodes |= set(c.joined_by_orifices(n))
+                    grown = True
+        for members, ns in node_sets:
+            if ns & nodes:
+                members.append(a)
+                ns |= nodes
+                break
+        else:
+            node_sets.append(([a], nodes))
+    groups: dict[str, str] = {}
+    drives = _drives(c)
+    for members, nodes in node_sets:
+        name = _common_name(members)
+        for n in nodes:
+            groups[n] = name
+        for a in members:
+            groups[a] = name
+        for sec, act in drives.items():
+            if act in members:
+                groups[sec] = name
+    for e in c.element_names:
+        if e in groups:
+            continue
+        flow_nodes = [n for p, n in c.ports(e).items() if n is not None]
+        hit = [groups[n] for n in flow_nodes if n in groups]
+        groups[e] = hit[0] if hit else "pumps"
+    for n in c.node_names:
+        groups.setdefault(n, "pumps")
+    return groups
+
+
+def _common_name(members: Sequence[str]) -> str:
+    if len(members) == 1:
+        return members[0]
+    k = 0
+    while all(len(m) > k and m[k] == members[0][k] for m in members):
+        k += 1
+    prefix = members[0][:k].rstrip("_-.")
+    return prefix if len(prefix) >= 2 else "+".join(members)
+
+
+def _drives(c: Circuit) -> dict[str, str]:
+    """section -> the actuator element whose ctrl drives it (the netlist's ``drive=``)."""
+    out = {}
+    for line in c.netlist.splitlines():
+        words = line.split()
+        if len(words) > 2 and words[0] == "section":
+            for w in words[2:]:
+                if w.startswith("drive="):
+                    out[words[1]] = w[len("drive="):]
+    return out
+
+
+def _unique(messages: Sequence[str]) -> list[str]:
+    """Messages once each (the bindings repeat some, truncated, as Python warnings), without
+    the ``excahyd: `` prefix the plugin gives its own."""
+    out: list[str] = []
+    for msg in messages:
+        msg = msg.removeprefix("excahyd: ")
+        if not any(o.startswith(msg) or msg.startswith(o) for o in out):
+            out.append(msg)
+    return out
+
+
+def _plugin_spec(spec: mujoco.MjSpec, where: str) -> Any:
+    ps = [p for p in spec.plugins if p.plugin_name == PLUGIN]
+    if not ps:
+        raise RunError(f"{where}: the model has no {PLUGIN} plugin instance")
+    if len(ps) > 1:
+        raise RunError(f"{where}: the model has {len(ps)} {PLUGIN} instances; a scenario "
+                       "drives one circuit")
+    return ps[0]
+
+
+def _format_value(value: Any) -> str:
+    if isinstance(value, str):
+        return value
+    if isinstance(value, list | tuple):
+        return "[" + ",".join(f"{float(x)!r}:{float(y)!r}" for x, y in value) + "]"
+    return repr(float(value))
+
+
+class Simulation:
+    """A scenario compiled and initialised, ready to ``run()``.
+
+    ``overrides`` are ``(element.parameter, value)`` applied after the scenario's own
+    ``[set]`` (so a command line wins); ``duration`` (s) replaces the scenario's."""
+
+    def __init__(self, sc: Scenario, overrides: Sequence[tuple[str, str]] = (),
+                 duration: float | None = None) -> None:
+        t0 = time.perf_counter()
+        self.scenario = sc
+        self.duration = sc.duration if duration is None else duration
+        if not self.duration > 0:
+            raise RunError(f"duration {self.duration:g} s: must be positive")
+        src = Path(sc.model) if sc.model.endswith(".xml") else model_path(sc.model)
+        try:
+            spec = mujoco.MjSpec.from_file(str(src))
+        except ValueError as e:
+            raise RunError(f"{src}: {e}") from None
+        plug = _plugin_spec(spec, str(src))
+        circuit = Circuit(plug.config.get("netlist", ""), f"{src}: plugin netlist")
+        edits = [(k, v, f"{sc.path}: set.{k}") for k, v in sc.overrides]
+        if sc.engine_speed is not None:
+            edits += [(f"{e}.speed", sc.engine_speed, f"{sc.path}: engine_speed")
+                      for e in circuit.element_names
+                      if circuit.element_type(e) in ("pump", "varpump")]
+        edits += [(k, v, f"--set {k}={v}") for k, v in overrides]
+        for key, value, where in edits:
+            circuit = override_parameter(circuit, key, value, where)
+        plug.config = {"netlist": circuit.netlist}
+        self.circuit = circuit
+        if sc.timestep is not None:
+            spec.option.timestep = sc.timestep
+        if sc.integrator is not None:
+            spec.option.integrator = {
+                "euler": mujoco.mjtIntegrator.mjINT_EULER,
+                "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+                "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST}[sc.integrator]
+        if sc.scene is not None:
+            _replace_world_geoms(spec, sc.scene)
+        self._add_sensors(spec, plug)
+        with capture_warnings() as caught:
+            try:
+                self.model = spec.compile()
+            except ValueError as e:
+                raise RunError(f"{src}: {e}") from None
+            self.data = mujoco.MjData(self.model)   # the plugin checks again at init
+        # the plugin's checks at load (timestep against the hydraulic frequency, ...), once
+        self.warnings = _unique(caught)
+        self.groups = function_groups(circuit)
+        self._init_state()
+        self.control = self._controls()
+        self.wall_setup = time.perf_counter() - t0
+
+    # ---- building ---------------------------------------------------------------------
+    def _add_sensors(self, spec: mujoco.MjSpec, plug: Any) -> None:
+        s = spec.add_sensor(name="excahyd_run_signals", type=mujoco.mjtSensor.mjSENS_PLUGIN)
+        s.plugin = plug
+        self._joints = [j.name for j in spec.joints
+                        if j.type in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+                        and j.name]
+        for j in self._joints:
+            spec.add_sensor(name=f"excahyd_run_q_{j}", type=mujoco.mjtSensor.mjSENS_JOINTPOS,
+                            objtype=mujoco.mjtObj.mjOBJ_JOINT, objname=j)
+            spec.add_sensor(name=f"excahyd_run_qd_{j}", type=mujoco.mjtSensor.mjSENS_JOINTVEL,
+                            objtype=mujoco.mjtObj.mjOBJ_JOINT, objname=j)
+        self._bodies = [b.name for b in spec.bodies[1:]]
+        if not all(self._bodies):
+            raise RunError(f"{self.scenario.model}: every body needs a name to be recorded")
+        for b in self._bodies:
+            spec.add_sensor(name=f"excahyd_run_bp_{b}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
+                            objtype=mujoco.mjtObj.mjOBJ_XBODY, objname=b)
+            spec.add_sensor(name=f"excahyd_run_bq_{b}", type=mujoco.mjtSensor.mjSENS_FRAMEQUAT,
+                            objtype=mujoco.mjtObj.mjOBJ_XBODY, objname=b)
+        self._sites = [si.name for si in spec.sites if si.name]
+        for si in self._sites:
+            spec.add_sensor(name=f"excahyd_run_sp_{si}", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
+                            objtype=mujoco.mjtObj.mjOBJ_SITE, objname=si)
+
+    def _init_state(self) -> None:
+        sc, m, d = self.scenario, self.model, self.data
+        if sc.keyframe is not None:
+            k = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, sc.keyframe)
+            if k < 0:
+                keys = [m.key(i).name for i in range(m.nkey)]
+                raise ScenarioError(f"{sc.path}: initial.keyframe: no keyframe "
+                                    f"{sc.keyframe!r} in the model; it has: "
+                                    f"{', '.join(keys) or 'none'}")
+            mujoco.mj_resetDataKeyframe(m, d, k)
+        elif m.nkey:
+            mujoco.mj_resetDataKeyframe(m, d, 0)
+        for j, v in sc.joints.items():
+            jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)
+            if jid < 0 or j not in self._joints:
+                raise ScenarioError(f"{sc.path}: initial.joints.{j}: no hinge or slide joint "
+                                    f"{j!r}; joints: {', '.join(self._joints)}")
+            if m.jnt_limited[jid]:
+                lo, hi = m.jnt_range[jid]
+                if not lo <= v <= hi:
+                    raise ScenarioError(f"{sc.path}: initial.joints.{j}: {v:g} is outside the "
+                                        f"joint's range [{lo:g}, {hi:g}]")
+            d.qpos[m.jnt_qposadr[jid]] = v
+        self._payload_setup()
+        self._set_payload(0.0)
+        if sc.equilibrate:
+            equilibrate(m, d)
+        else:
+            mujoco.mj_forward(m, d)
+
+    def _payload_setup(self) -> None:
+        sc, m = self.scenario, self.model
+        self._pay_body = -1
+        if sc.payload is None:
+            return
+        b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, sc.payload.body)
+        if b < 0:
+            raise ScenarioError(f"{sc.path}: payload.body: no body {sc.payload.body!r}")
+        if m.body_mass[b] <= 0:
+            raise ScenarioError(f"{sc.path}: payload.body: body {sc.payload.body!r} has no "
+                                "mass in the model to scale its inertia from")
+        self._pay_body = b
+        self._pay_inertia = m.body_inertia[b] / m.body_mass[b]   # m^2: inertia per kg
+
+    def _set_payload(self, t: float) -> None:
+        if self._pay_body < 0:
+            return
+        mass = self.scenario.payload.mass_at(t)
+        self.model.body_mass[self._pay_body] = mass
+        self.model.body_inertia[self._pay_body] = self._pay_inertia * mass
+
+    def _controls(self) -> np.ndarray:
+        """Commands (nstep x nu) from the scenario's section inputs."""
+        sc, m, c = self.scenario, self.model, self.circuit
+        drives = _drives(c)
+        h = m.opt.timestep
+        self.nstep = max(1, round(self.duration / h))
+        t = np.arange(self.nstep) * h
+        ctrl = np.zeros((self.nstep, m.nu))
+        sections = [e for e in c.element_names if c.element_type(e) == "section"]
+        for sec, w in sc.inputs.items():
+            where = f"{sc.path}: inputs.{sec}"
+            if sec not in sections:
+                import difflib
+                near = difflib.get_close_matches(sec, sections, n=2, cutoff=0.5)
+                hint = f" (did you mean {', '.join(near)}?)" if near else ""
+                raise ScenarioError(f"{where}: no valve section {sec!r}{hint}; sections: "
+                                    f"{', '.join(sections)}")
+            act = drives.get(sec)
+            if act is None:
+                raise ScenarioError(f"{where}: section {sec!r} names no actuator with drive=, "
+                                    "so no ctrl reaches it")
+            a = [i for i in range(m.nu) if m.actuator_plugin[i] >= 0 and
+                 (m.actuator(i).name == act or m.actuator(i).name.endswith(act))]
+            if not a:
+                raise ScenarioError(f"{where}: section {sec!r} is driven by {act!r}, which is "
+                                    "no plugin actuator of the model")
+            wave: Waveform = spool_to_command(w, c.param(sec, "stroke"), where)
+            ctrl[:, a[0]] = wave(t)
+        self.ctrl_names = [m.actuator(i).name for i in range(m.nu)]
+        return ctrl
+
+    # ---- running ----------------------------------------------------------------------
+    def run(self, progress: Callable[[float, float], None] | None = None,
+            chunk: float = 0.5) -> Result:
+        """Step the whole duration; ``progress(t, duration)`` after every chunk (s)."""
+        m, d = self.model, self.data
+        h = m.opt.timestep
+        n = self.nstep
+        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        state = np.empty(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, state, spec)
+        sens = np.empty((n + 1, m.nsensordata))
+        # chunk ends: every `chunk` s, and where the payload changes
+        ends = set(range(0, n, max(1, round(chunk / h))))
+        if self.scenario.payload is not None:
+            for a, b in self.scenario.payload.full:
+                ends |= {min(n, max(0, round(a / h))), min(n, max(0, round(b / h)))}
+        ends = sorted((ends | {n}) - {0})
+        for w in d.warning:
+            w.number = 0
+        t0 = time.perf_counter()
+        i = 0
+        for e in ends:
+            self._set_payload(i * h)
+            with capture_warnings() as caught:
+                states, sdata = mujoco.rollout.rollout(m, d, state[None],
+                                                       self.control[None, i:e])
+            sens[i:e] = sdata[0]
+            self._check(d, states[0], i * h, caught)
+            state = states[0, -1]
+            i = e
+            if progress:
+                progress(i * h, n * h)
+        mujoco.mj_setState(m, d, state, spec)
+        self._set_payload(n * h)
+        mujoco.mj_forward(m, d)
+        self._check(d, state[None], n * h, [])
+        sens[n] = d.sensordata
+        wall = time.perf_counter() - t0
+        return self._result(sens, wall)
+
+    def _check(self, d: mujoco.MjData, states: np.ndarray, t0: float,
+               messages: list[str]) -> None:
+        """MuJoCo warnings fail a run (a diverging simulation is otherwise reset silently):
+        the data's warning counters, warnings raised while stepping, a state that is not
+        finite or whose time runs backwards (MuJoCo's reset)."""
+        h = self.model.opt.timestep
+        bad = [f"{mujoco.mjtWarning(k).name} ({w.number}x)" for k, w in enumerate(d.warning)
+               if w.number]
+        t = states[:, 0]
+        back = np.flatnonzero(np.diff(t) <= 0)
+        nonfinite = np.flatnonzero(~np.all(np.isfinite(states), axis=1))
+        if not (bad or messages or len(back) or len(nonfinite)):
+            return
+        k = min([*back[:1] + 1, *nonfinite[:1]], default=None)
+        when = f"at t = {t0 + k * h:.3f} s" if k is not None else f"after t = {t0:.3f} s"
+        what = "; ".join(bad + [m.splitlines()[0] for m in _unique(messages)[:2]]) or \
+            "the state diverged"
+        raise RunError(f"{self.scenario.path}: the simulation failed {when}: {what}. Look at "
+                       "the timestep, the model and the scenario's inputs")
+
+    def _result(self, sens: np.ndarray, wall: float) -> Result:
+        m, c = self.model, self.circuit
+        n = self.nstep
+        h = m.opt.timestep
+        adr = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SENSOR, s): m.sensor_adr[s]
+               for s in range(m.nsensor)}
+        ns = len(c.signal_names)
+        a0 = adr["excahyd_run_signals"]
+        channels: list[Channel] = []
+        cols: list[np.ndarray] = []
+        types = {e: c.element_type(e) for e in c.element_names}
+        for k, (name, unit) in enumerate(zip(c.signal_names, c.signal_units)):
+            owner = name.rsplit(".", 1)[0]
+            group = self.groups.get(owner, "solver" if owner == "solver" else "pumps")
+            channels.append(Channel(name, unit, group, _quantity(name, unit, types.get(owner))))
+            cols.append(sens[:, a0 + k])
+        del ns
+        for j in self._joints:
+            jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)
+            hinge = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_HINGE
+            channels.append(Channel(f"joint.{j}.q", "rad" if hinge else "m", "machine",
+                                    "joint position"))
+            cols.append(sens[:, adr[f"excahyd_run_q_{j}"]])
+            channels.append(Channel(f"joint.{j}.qd", "rad/s" if hinge else "m/s", "machine",
+                                    "joint velocity"))
+            cols.append(sens[:, adr[f"excahyd_run_qd_{j}"]])
+        site_pos = np.stack([sens[:, adr[f"excahyd_run_sp_{s}"]:adr[f"excahyd_run_sp_{s}"] + 3]
+                             for s in self._sites], axis=1) if self._sites else \
+            np.zeros((n + 1, 0, 3))
+        for k, s in enumerate(self._sites):
+            if s.endswith("tip"):
+                for ax in range(3):
+                    channels.append(Channel(f"site.{s}.{'xyz'[ax]}", "m", "machine",
+                                            "tip position"))
+                    cols.append(site_pos[:, k, ax])
+        ctrl = np.vstack([self.control, self.control[-1:]])
+        for i, a in enumerate(self.ctrl_names):
+            owner = max((e for e in c.element_names if a.endswith(e)), key=len, default=a)
+            channels.append(Channel(f"ctrl.{a}", "-", self.groups.get(owner, "machine"),
+                                    "command"))
+            cols.append(ctrl[:, i])
+        body_pos = np.stack([sens[:, adr[f"excahyd_run_bp_{b}"]:adr[f"excahyd_run_bp_{b}"] + 3]
+                             for b in self._bodies], axis=1)
+        body_quat = np.stack([sens[:, adr[f"excahyd_run_bq_{b}"]:adr[f"excahyd_run_bq_{b}"] + 4]
+                              for b in self._bodies], axis=1)
+        return Result(scenario=self.scenario, model=m, circuit=c,
+                      time=np.arange(n + 1) * h, channels=channels,
+                      values=np.column_stack(cols), body_pos=body_pos, body_quat=body_quat,
+                      site_pos=site_pos, wall_sim=wall, wall_setup=self.wall_setup,
+                      groups=self.groups)
+
+
+def _replace_world_geoms(spec: mujoco.MjSpec, scene: Path) -> None:
+    """A scene (ground with a trench, obstacles): the geoms of the scene file's worldbody
+    replace the machine model's own world geoms (its flat ground). The scene file is
+    compiled alone first, so its frames, defaults and materials are resolved."""
+    try:
+        sm = mujoco.MjSpec.from_file(str(scene)).compile()
+    except ValueError as e:
+        raise RunError(f"{scene}: {e}") from None
+    for g in list(spec.worldbody.geoms):
+        spec.delete(g)
+    for g in range(sm.ngeom):
+        if sm.geom_bodyid[g] != 0:
+            continue
+        rgba = sm.mat_rgba[sm.geom_matid[g]] if sm.geom_matid[g] >= 0 else sm.geom_rgba[g]
+        spec.worldbody.add_geom(
+            name=sm.geom(g).name, type=sm.geom_type[g], size=sm.geom_size[g],
+            pos=sm.geom_pos[g], quat=sm.geom_quat[g], rgba=rgba, friction=sm.geom_friction[g],
+            contype=sm.geom_contype[g], conaffinity=sm.geom_conaffinity[g],
+            condim=sm.geom_condim[g], priority=sm.geom_priority[g], solref=sm.geom_solref[g],
+            solimp=sm.geom_solimp[g], solmix=sm.geom_solmix[g], margin=sm.geom_margin[g],
+            gap=sm.geom_gap[g], group=sm.geom_group[g])
+
+
+def override_parameter(c: Circuit, key: str, value: Any, where: str) -> Circuit:
+    """``c`` with ``element.parameter`` set to ``value`` (number, table points or netlist
+    text); a mistake is a RunError beginning with ``where`` and naming near matches."""
+    elem = key.split(".", 1)[0]
+    if "." not in key:
+        raise RunError(f"{where}: write element.parameter=value")
+    if elem not in c.element_names and elem != "fluid":
+        import difflib
+        near = difflib.get_close_matches(elem, list(c.element_names), n=3, cutoff=0.6)
+        hint = f" (did you mean {', '.join(near)}?)" if near else ""
+        raise RunError(f"{where}: no element {elem!r} in the circuit{hint}")
+    try:
+        return c.override(key, _format_value(value))
+    except NetlistError as e:
+        # the netlist's own source and line mean little here: the statement and element do
+        msg = re.sub(r"^.*?:\d+: (?=statement)", "", str(e), count=1)
+        raise RunError(f"{where}: {msg}") from None

@@ -1,0 +1,215 @@
+"""`excahyd run` and the recordings: the default scenario in an empty folder, every shipped
+scenario to its end, --csv against `excahyd export`, compare, and the summary against the
+signals read back from the file."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import excahyd
+import numpy as np
+import pytest
+from excahyd import record
+from excahyd.cli import main
+from excahyd.scenario import load_scenario, scenario_names
+from excahyd.simulate import Simulation
+from excahyd.summary import format_summary, summarize
+from rerun.chunk import RrdReader
+
+SHIPPED = scenario_names()
+
+
+def test_the_shipped_scenarios_are_there():
+    for name in ("dig_and_dump", "boom_raise_slow", "boom_raise_fast_stop", "swing_90",
+                 "borex_motions", "borex_stall"):
+        assert name in SHIPPED
+
+
+@pytest.fixture(scope="module")
+def default_run(tmp_path_factory):
+    """`excahyd run` with no arguments, in an empty folder, as a user types it."""
+    cwd = tmp_path_factory.mktemp("empty")
+    r = subprocess.run([sys.executable, "-m", "excahyd.cli", "run"], cwd=cwd, check=False,
+                       capture_output=True, text=True, timeout=600)
+    return cwd, r
+
+
+def test_default_run_writes_a_recording_in_the_current_folder(default_run):
+    cwd, r = default_run
+    assert r.returncode == 0, r.stderr
+    rrd = cwd / "excahyd-run.rrd"
+    assert rrd.exists()
+    assert f"wrote {rrd}" in r.stdout
+    assert sorted(p.name for p in cwd.iterdir()) == ["excahyd-run.rrd"]  # nothing else left
+    assert "real-time factor" in r.stdout and "pump work" in r.stdout
+
+
+def test_default_recording_holds_3d_entities_and_pressures(default_run):
+    cwd, _ = default_run
+    chunks = RrdReader(str(cwd / "excahyd-run.rrd")).stream().to_chunks()
+    paths = {c.entity_path for c in chunks}
+    root = "/excavator20t"
+    # the entity tree mirrors the kinematic tree, with geoms below their bodies
+    assert f"{root}/scene/undercarriage/upper/boom/arm/bucket" in paths
+    assert any(p.startswith(f"{root}/scene/undercarriage/upper/boom/geoms/") for p in paths)
+    assert f"{root}/scene/cylinders/boomL/barrel" in paths
+    assert f"{root}/scene/bucket_tip" in paths and f"{root}/scene/bucket_tip/path" in paths
+    assert f"{root}/signals/boom/pressure" in paths
+    tb = record.read_table(cwd / "excahyd-run.rrd")
+    k = tb.names.index("boomL.pA")
+    assert tb.units[k] == "Pa"
+    assert tb.values[:, k].max() > 1e6  # the boom holds the front: MPa in its cap end
+
+
+def test_default_summary_agrees_with_the_file(default_run):
+    """The printed summary is computed from the table the file reads back to: recompute it
+    from the file and compare the text, then check two figures independently."""
+    cwd, r = default_run
+    tb = record.read_table(cwd / "excahyd-run.rrd")
+    m = excahyd.load_model("excavator20t")
+    c = excahyd.machine.circuit(m)
+    lines = format_summary(summarize(tb, c))
+    body = [ln for ln in lines if ln.strip()]
+    out = r.stdout.splitlines()
+    for ln in body:
+        assert ln in out
+    # independently: the peak pressure of the boom cap line and the pump work
+    peak = tb.values[:, tb.names.index("bmC.p")].max() / 1e6
+    cell = re.search(r"\bbmC\s+([0-9.]+) \(", r.stdout)
+    assert cell and abs(float(cell.group(1)) - peak) <= 0.005 + 1e-12
+    w = sum(tb.values[-1, tb.names.index(f"{p}.W")] for p in ("H1", "H2")) / 1e3
+    got = float(re.search(r"pump work ([0-9.]+) kJ", r.stdout).group(1))
+    assert abs(got - w) <= 0.0005 + 1e-12
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_every_shipped_scenario_runs_and_csv_matches_export(name, tmp_path, capsys):
+    rrd, csv, exp = tmp_path / "r.rrd", tmp_path / "run.csv", tmp_path / "exp.csv"
+    assert main(["run", name, "-o", str(rrd), "--csv", str(csv)]) == 0
+    out = capsys.readouterr().out
+    sc = load_scenario(name)
+    assert f"{sc.duration:g} s simulated" in out
+    assert main(["export", str(rrd), "--csv", str(exp)]) == 0
+    assert csv.read_text() == exp.read_text()
+    header = csv.read_text().split("\n", 1)[0].split(",")
+    assert header[0] == "time [s]" and all(re.fullmatch(r".+ \[.*\]", h) for h in header)
+
+
+def test_rate_thins_the_recording_and_set_changes_a_parameter(tmp_path, capsys):
+    rrd = tmp_path / "r.rrd"
+    assert main(["run", "borex_stall", "-o", str(rrd), "--rate", "50", "--duration", "2",
+                 "--set", "KP1.pcrack=12e6", "--set", "KP1.pfull=13e6"]) == 0
+    tb = record.read_table(rrd)
+    # 2 s at 50 per second: rows every 20 ms, 0 .. 2 s inclusive
+    assert len(tb.time_ns) == 101 and tb.time_ns[1] == 20_000_000
+    # the stall now ends on the lowered relief: pump pressure between its crack and full
+    p = tb.values[-1, tb.names.index("P.p")]
+    assert 12e6 <= p <= 13e6 + 0.1e6
+
+
+def test_compare_reports_the_largest_difference(tmp_path, capsys):
+    a, b = tmp_path / "a.rrd", tmp_path / "b.rrd"
+    assert main(["run", "borex_stall", "-o", str(a), "--duration", "1"]) == 0
+    assert main(["run", "borex_stall", "-o", str(b), "--duration", "1",
+                 "--set", "KP1.pfull=17.5e6"]) == 0
+    capsys.readouterr()
+    png = tmp_path / "cmp.png"
+    assert main(["compare", str(a), str(b), "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert "1001 common instants" in out
+    assert png.stat().st_size > 1000
+    assert main(["compare", str(a), str(a)]) == 0
+    same = capsys.readouterr().out
+    assert re.search(r"\s0 \S+\s+at", same)  # identical runs: zero difference
+
+
+def test_plot_writes_a_png(tmp_path, capsys):
+    png = tmp_path / "p.png"
+    assert main(["run", "borex_stall", "-o", str(tmp_path / "r.rrd"), "--duration", "0.5",
+                 "--plot", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_list_names_every_scenario(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    for n in SHIPPED:
+        assert n in out
+
+
+def test_signals_are_at_the_instants_they_claim(tmp_path):
+    """Row i of a run is t_i = i h: the joint position recorded at t_i equals qpos after i
+    steps of the same model stepped by hand from the same initial state."""
+    import mujoco
+    sim = Simulation(load_scenario("boom_raise_fast_stop"), duration=0.05)
+    m, d = sim.model, sim.data
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    s0 = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, s0, spec)
+    res = sim.run()
+    d2 = mujoco.MjData(m)
+    mujoco.mj_setState(m, d2, s0, spec)
+    jid = m.joint("boom").id
+    q = [d2.qpos[m.jnt_qposadr[jid]]]
+    p = [excahyd.read_signals(m, d2)["boomL.pA"]]
+    for i in range(sim.nstep):
+        d2.ctrl[:] = sim.control[i]
+        mujoco.mj_step(m, d2)
+        q.append(d2.qpos[m.jnt_qposadr[jid]])
+        p.append(excahyd.read_signals(m, d2)["boomL.pA"])
+    assert np.array_equal(res.column("joint.boom.q"), np.array(q))
+    assert np.array_equal(res.column("boomL.pA"), np.array(p))
+
+
+def test_payload_mass_follows_the_schedule():
+    sc = load_scenario("dig_and_dump")
+    assert sc.payload is not None and sc.payload.full
+    sim = Simulation(sc)
+    b = sim.model.body(sc.payload.body).id
+    a, e = sc.payload.full[0]
+    sim._set_payload((a + e) / 2)
+    assert sim.model.body_mass[b] == sc.payload.mass
+    sim._set_payload(e + 1e-9)
+    assert sim.model.body_mass[b] == 0.0
+
+
+def test_a_diverging_run_fails_with_a_clear_message(tmp_path, capsys):
+    """Twenty times the timestep the model is built for: MuJoCo's warnings (it would reset
+    the state silently) fail the run, exit status 2, one message line."""
+    f = tmp_path / "div.toml"
+    f.write_text('model = "excavator20t"\nduration = 2.0\ntimestep = 0.02\n'
+                 '[inputs.Vboom]\nkind = "step"\nat = 0.1\nvalue = 1.0\n')
+    assert main(["run", str(f), "-o", str(tmp_path / "d.rrd")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    last = err[-1]
+    assert last.startswith(f"excahyd: {f}: the simulation failed at t = ")
+    assert "Traceback" not in "\n".join(err)
+    assert not (tmp_path / "d.rrd").exists()
+
+
+def test_scenario_paths_resolve_relative_to_the_file(tmp_path):
+    sub = tmp_path / "a"
+    sub.mkdir()
+    (sub / "cmd.csv").write_text("time [s],command [-]\n0,0\n0.1,0.5\n")
+    (sub / "s.toml").write_text('model = "rig_cylinder"\nduration = 0.2\n'
+                                '[inputs.P1]\nkind = "csv"\nfile = "cmd.csv"\n')
+    res = Simulation(load_scenario(str(sub / "s.toml"))).run()
+    # the command ramps 0 -> 0.5 over 0.1 s, then holds
+    np.testing.assert_allclose(res.column("ctrl.lift")[[0, 50, 150]], [0, 0.25, 0.5])
+
+
+def test_spool_csv_is_converted_through_the_stroke(tmp_path):
+    (tmp_path / "sp.csv").write_text("time [s],spool [m]\n0,0\n0.1,4e-3\n")
+    (tmp_path / "s.toml").write_text('model = "rig_cylinder"\nduration = 0.2\n'
+                                     '[inputs.P1]\nkind = "csv"\nfile = "sp.csv"\n')
+    res = Simulation(load_scenario(str(tmp_path / "s.toml"))).run()
+    # rig section P1: stroke 8e-3 m, so 4 mm is half the stroke
+    assert res.column("ctrl.lift")[-1] == pytest.approx(0.5)
+
+
+def test_readme_first_command_is_excahyd_run():
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    assert "pip install . && excahyd run" in readme
