@@ -98,23 +98,55 @@ def test_every_shipped_scenario_runs_and_csv_matches_export(name, tmp_path, caps
     assert header[0] == "time [s]" and all(re.fullmatch(r".+ \[.*\]", h) for h in header)
 
 
+RIG_STALL = '''description = "rig: spool fully open, the mass lifted into the end stop"
+model = "rig_cylinder"
+duration = 4.0
+[inputs.P1]
+kind = "step"
+at = 0.0
+value = 1.0
+'''
+
+
 def test_rate_thins_the_recording_and_set_changes_a_parameter(tmp_path, capsys):
+    f = tmp_path / "stall.toml"
+    f.write_text(RIG_STALL)
     rrd = tmp_path / "r.rrd"
-    assert main(["run", "borex_stall", "-o", str(rrd), "--rate", "50", "--duration", "2",
-                 "--set", "KP1.pcrack=12e6", "--set", "KP1.pfull=13e6"]) == 0
+    assert main(["run", str(f), "-o", str(rrd), "--rate", "50", "--duration", "6",
+                 "--set", "KP1.pcrack=12e6", "--set", "KP1.pfull=20e6",
+                 "--set", "KP1.smooth=0"]) == 0
     tb = record.read_table(rrd)
-    # 2 s at 50 per second: rows every 20 ms, 0 .. 2 s inclusive
-    assert len(tb.time_ns) == 101 and tb.time_ns[1] == 20_000_000
-    # the stall now ends on the lowered relief: pump pressure between its crack and full
-    p = tb.values[-1, tb.names.index("P.p")]
-    assert 12e6 <= p <= 13e6 + 0.1e6
+    # 6 s at 50 per second: rows every 20 ms, 0 .. 6 s inclusive
+    assert len(tb.time_ns) == 301 and tb.time_ns[1] == 20_000_000
+    # The piston is in its end stop (stroke 0.5 m) and the pump stalls against the changed
+    # relief, which passes the pump's whole delivery Q. Relief law with sharp corners
+    # (smooth=0): Q = Cd amax u sqrt(2 dp/rho), u = (dp - pcrack)/(pfull - pcrack), with
+    # amax = 1.7e-6 m^2, Cd = 0.62 and rho = 870 kg/m^3 from the rig's netlist: solve it
+    # for dp by bisection and compare (tank at 0 Pa, so dp = P.p).
+    row = tb.values[-1]
+    assert row[tb.names.index("lift.x")] == pytest.approx(0.5, abs=2e-3)
+    q = row[tb.names.index("KP1.Q")]
+
+    def flow(dp):
+        return 0.62 * 1.7e-6 * (dp - 12e6) / 8e6 * np.sqrt(2 * dp / 870)
+
+    lo, hi = 12e6, 20e6
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if flow(mid) < q else (lo, mid)
+    # 1e-4: the circuit's Newton tolerance is 1e-6 relative; the pressure still settles
+    # (oil compression at the stalled flow) by far less than that over the last 20 ms
+    assert row[tb.names.index("P.p")] == pytest.approx(lo, rel=1e-4)
+    assert 12e6 < lo < 20e6
 
 
 def test_compare_reports_the_largest_difference(tmp_path, capsys):
+    f = tmp_path / "stall.toml"
+    f.write_text(RIG_STALL)
     a, b = tmp_path / "a.rrd", tmp_path / "b.rrd"
-    assert main(["run", "borex_stall", "-o", str(a), "--duration", "1"]) == 0
-    assert main(["run", "borex_stall", "-o", str(b), "--duration", "1",
-                 "--set", "KP1.pfull=17.5e6"]) == 0
+    assert main(["run", str(f), "-o", str(a), "--duration", "1"]) == 0
+    assert main(["run", str(f), "-o", str(b), "--duration", "1",
+                 "--set", "KP1.amax=2.5e-6"]) == 0
     capsys.readouterr()
     png = tmp_path / "cmp.png"
     assert main(["compare", str(a), str(b), "--plot", str(png)]) == 0
@@ -128,7 +160,9 @@ def test_compare_reports_the_largest_difference(tmp_path, capsys):
 
 def test_plot_writes_a_png(tmp_path, capsys):
     png = tmp_path / "p.png"
-    assert main(["run", "borex_stall", "-o", str(tmp_path / "r.rrd"), "--duration", "0.5",
+    f = tmp_path / "stall.toml"
+    f.write_text(RIG_STALL)
+    assert main(["run", str(f), "-o", str(tmp_path / "r.rrd"), "--duration", "0.5",
                  "--plot", str(png)]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

@@ -366,8 +366,9 @@ class Simulation:
             if act is None:
                 raise ScenarioError(f"{where}: section {sec!r} names no actuator with drive=, "
                                     "so no ctrl reaches it")
-            a = [i for i in range(m.nu) if m.actuator_plugin[i] >= 0 and
-                 (m.actuator(i).name == act or m.actuator(i).name.endswith(act))]
+            plug = [i for i in range(m.nu) if m.actuator_plugin[i] >= 0]
+            a = ([i for i in plug if m.actuator(i).name == act] or   # as the plugin binds:
+                 [i for i in plug if m.actuator(i).name.endswith(act)])  # a prefix is fine
             if not a:
                 raise ScenarioError(f"{where}: section {sec!r} is driven by {act!r}, which is "
                                     "no plugin actuator of the model")
