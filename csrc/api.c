@@ -184,6 +184,14 @@ EXH_API double exh_bulk_modulus(const exh_model* m, double p, double* dEdp) {
   return E;
 }
 
+EXH_API int exh_state_part(const exh_model* m, int part, int* offset) {
+  if (!m || !offset) return -1;
+  const int off[6] = {m->off_u, m->off_y, m->off_a, m->off_d, m->off_stat, m->off_jac};
+  if (part < 0 || part > 5) return -1;
+  *offset = off[part];
+  return (part < 5 ? off[part + 1] : m->nstate) - off[part];
+}
+
 EXH_API void exh_state_init(const exh_model* m, double* state) {
   memset(state, 0, sizeof(double) * (size_t)m->nstate);
   double* u = state + m->off_u;

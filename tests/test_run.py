@@ -198,6 +198,23 @@ def test_signals_are_at_the_instants_they_claim(tmp_path):
     assert np.array_equal(res.column("boomL.pA"), np.array(p))
 
 
+def test_a_simulation_runs_the_same_twice():
+    """Deterministic: run() starts from the initial state every time, bit for bit."""
+    sim = Simulation(load_scenario("swing_90"), duration=1.0)
+    a, b = sim.run(), sim.run()
+    assert np.array_equal(a.values, b.values) and np.array_equal(a.body_pos, b.body_pos)
+
+
+def test_overrides_apply_together(tmp_path, capsys):
+    """Raising a relief's cracking pressure above its old full-flow pressure works in either
+    order: the overrides are applied together and checked once."""
+    for order in (["KP1.pcrack=16.5e6", "KP1.pfull=18e6"], ["KP1.pfull=18e6",
+                                                           "KP1.pcrack=16.5e6"]):
+        args = [a for kv in order for a in ("--set", kv)]
+        assert main(["run", "borex_stall", "-o", str(tmp_path / "r.rrd"), "--duration", "0.1",
+                     *args]) == 0, capsys.readouterr().err
+
+
 def test_payload_mass_follows_the_schedule():
     sc = load_scenario("dig_and_dump")
     assert sc.payload is not None and sc.payload.full

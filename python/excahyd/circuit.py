@@ -194,6 +194,17 @@ class Circuit:
         self._state[:] = s
         self._fresh = False
 
+    STATE_PARTS = ("inputs", "dynamic", "accumulators", "discrete", "counters", "matrix")
+
+    def state_part(self, part: str) -> slice:
+        """Where a part of the state vector lies: ``inputs``, ``dynamic`` (pressures, spool
+        travels, pump displacements, poppets), ``accumulators`` (energies, volumes),
+        ``discrete`` (brake timers), ``counters`` (solver), ``matrix`` (kept iteration
+        matrix)."""
+        off = self._ffi.new("int*")
+        n = self._lib.exh_state_part(self._m, self.STATE_PARTS.index(part), off)
+        return slice(off[0], off[0] + n)
+
     def set(self, name: str, value: float) -> None:
         """Set an input by name; commands are clamped to [-1, 1] (NaN -> 0)."""
         i = self._iidx.get(name)

@@ -267,20 +267,35 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 # ---- info, view, play ---------------------------------------------------------------------
 
+# info, view and play report their mistakes (unknown model, bad file, no screen, port in
+# use) as these exceptions, each with one line naming the file
+_TOOL_ERRORS = (FileNotFoundError, PermissionError, ValueError, RuntimeError)
+
+
 def cmd_info(args: argparse.Namespace) -> int:
     from .info import describe
-    print(describe(args.model))
+    try:
+        text = describe(args.model)
+    except _TOOL_ERRORS as e:
+        raise UsageError(str(e)) from None
+    print(text, end="")
     return 0
 
 
 def cmd_view(args: argparse.Namespace) -> int:
     from .viewer import view
-    return view(args.model)
+    try:
+        return view(args.model)
+    except _TOOL_ERRORS as e:
+        raise UsageError(str(e)) from None
 
 
 def cmd_play(args: argparse.Namespace) -> int:
     from .viewer import play
-    return play(Path(args.recording), serve=args.serve, port=args.port)
+    try:
+        return play(Path(args.recording), serve=args.serve, port=args.port)
+    except _TOOL_ERRORS as e:
+        raise UsageError(str(e)) from None
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -360,9 +375,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"excahyd: {e}", file=sys.stderr)
         return 2
     except FileNotFoundError as e:
-        print(f"excahyd: {e.filename + ': ' if e.filename else ''}{e.strerror or e}",
+        print(f"excahyd: {e.filename + ': ' + e.strerror if e.filename else e}",
               file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into `head`: not an error
+        sys.stderr.close()
+        return 0
     except OSError as e:
         print(f"excahyd: {e.filename or ''}: {e.strerror}", file=sys.stderr)
         return 2

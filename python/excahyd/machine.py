@@ -78,6 +78,35 @@ def circuit(model: mujoco.MjModel, instance: int | None = None) -> Circuit:
     return c
 
 
+def section_drives(c: Circuit) -> dict[str, str]:
+    """Valve section -> the actuator element (cylinder or motor) whose ``ctrl`` drives it:
+    the netlist's ``drive=``."""
+    out = {}
+    for line in c.netlist.splitlines():
+        words = line.split()
+        if len(words) > 2 and words[0] == "section":
+            for w in words[2:]:
+                if w.startswith("drive="):
+                    out[words[1]] = w[len("drive="):]
+    return out
+
+
+def actuator_elements(model: mujoco.MjModel, instance: int,
+                      c: Circuit) -> dict[int, str | None]:
+    """MuJoCo actuator id -> the cylinder or motor it binds, for the actuators of a plugin
+    instance: the element it is named after, or whose name it ends with (``MjSpec.attach``
+    prefixes names), the longest match winning, as the plugin binds them."""
+    elements = [e for e in c.element_names if c.element_type(e) in ("cylinder", "motor")]
+    out: dict[int, str | None] = {}
+    for a in range(model.nu):
+        if model.actuator_plugin[a] != instance:
+            continue
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or ""
+        match = [e for e in elements if name.endswith(e)]
+        out[a] = max(match, key=len) if match else None
+    return out
+
+
 def _instance(model: mujoco.MjModel, instance: int | None) -> int:
     ids = instances(model)
     if not ids:
@@ -128,10 +157,32 @@ def _equality_rows(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
     return np.array(rows)
 
 
+def _settled_supply(c: Circuit, state: np.ndarray, seconds: float) -> np.ndarray:
+    """``state`` with the circuit's dynamic states (pump displacements, galleries, pilot
+    and return lines, spool travels) at their steady state for the commands in it, found by
+    stepping a copy for ``seconds`` with every actuator held still; inputs, energy
+    accumulators, discrete states and counters stay as they were (no work is booked)."""
+    if seconds <= 0:
+        return state
+    c.state = state
+    for name in c.input_names:
+        if name.endswith((".v", ".w")):
+            c.set(name, 0.0)
+    h = 1e-3
+    c.step(h, max(1, round(seconds / h)))
+    out = state.copy()
+    y = c.state_part("dynamic")
+    out[y] = c.state[y]
+    return out
+
+
 def equilibrate(model: mujoco.MjModel, data: mujoco.MjData, instance: int | None = None,
-                p_low: float = 0.5e6) -> dict[str, float]:
+                p_low: float = 0.5e6, settle: float = 1.0) -> dict[str, float]:
     """Set the chamber pressures that hold the current pose at rest, so that the machine does
-    not sag at t = 0. Returns the actuator forces (N, or N*m) it solved for.
+    not sag at t = 0, with the supply side (pumps, galleries, pilot and return lines) at its
+    steady state for the current spool commands (found by stepping the circuit alone for
+    ``settle`` s with the actuators held; 0 skips it). Returns the actuator forces (N, or
+    N*m) it solved for.
 
     Inverse dynamics at qvel = qacc = 0 (``mj_inverse``, contacts included) gives the
     generalized force to be supplied; the actuator forces F, together with the forces of the
@@ -162,11 +213,13 @@ def equilibrate(model: mujoco.MjModel, data: mujoco.MjData, instance: int | None
     sol, *_ = np.linalg.lstsq(a_mat, tau, rcond=None)
     forces = sol[:len(acts)]
     state = _state(model, data, inst).copy()
-    c.state = state
+    c.state = _settled_supply(c, state, settle)
     names = {}
+    bound = actuator_elements(model, inst, c)
     for k, a in enumerate(acts):
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a)
-        elem = max((e for e in c.element_names if name.endswith(e)), key=len)
+        elem = bound[a]
+        if elem is None:
+            continue
         f = float(forces[k])
         names[elem] = f
         nodes = c.ports(elem)

@@ -30,6 +30,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from .machine import actuator_elements, instances
 from .simulate import Result
 
 # quantities in the order a function's plots are shown
@@ -191,11 +192,11 @@ def _write_cylinders(rec, rr, res: Result, rows: np.ndarray, times, root: str) -
     piston: barrel length Lmin (the retracted pin-to-pin length, a stand-in for the tube)."""
     m, c = res.model, res.circuit
     site_index = {m.site(k).name: k for k in range(m.nsite)}
-    for a in range(m.nu):
-        if m.actuator_plugin[a] < 0 or m.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_TENDON:
-            continue
+    bound = actuator_elements(m, instances(m)[0], c)
+    for a, elem in bound.items():
         name = m.actuator(a).name
-        elem = max((e for e in c.element_names if name.endswith(e)), key=len, default=None)
+        if m.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_TENDON:
+            continue
         if elem is None or c.element_type(elem) != "cylinder":
             continue
         ten = m.actuator_trnid[a, 0]

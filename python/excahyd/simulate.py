@@ -29,7 +29,7 @@ import mujoco.rollout
 import numpy as np
 
 from .circuit import Circuit, NetlistError
-from .machine import PLUGIN, equilibrate, model_path
+from .machine import PLUGIN, actuator_elements, equilibrate, instances, model_path, section_drives
 from .scenario import Scenario, ScenarioError, Waveform, spool_to_command
 
 
@@ -144,7 +144,7 @@ def function_groups(c: Circuit) -> dict[str, str]:
         else:
             node_sets.append(([a], nodes))
     groups: dict[str, str] = {}
-    drives = _drives(c)
+    drives = section_drives(c)
     for members, nodes in node_sets:
         name = _common_name(members)
         for n in nodes:
@@ -173,18 +173,6 @@ def _common_name(members: Sequence[str]) -> str:
         k += 1
     prefix = members[0][:k].rstrip("_-.")
     return prefix if len(prefix) >= 2 else "+".join(members)
-
-
-def _drives(c: Circuit) -> dict[str, str]:
-    """section -> the actuator element whose ctrl drives it (the netlist's ``drive=``)."""
-    out = {}
-    for line in c.netlist.splitlines():
-        words = line.split()
-        if len(words) > 2 and words[0] == "section":
-            for w in words[2:]:
-                if w.startswith("drive="):
-                    out[words[1]] = w[len("drive="):]
-    return out
 
 
 def _unique(messages: Sequence[str]) -> list[str]:
@@ -242,8 +230,7 @@ class Simulation:
                       for e in circuit.element_names
                       if circuit.element_type(e) in ("pump", "varpump")]
         edits += [(k, v, f"--set {k}={v}") for k, v in overrides]
-        for key, value, where in edits:
-            circuit = override_parameter(circuit, key, value, where)
+        circuit = override_parameters(circuit, edits)
         plug.config = {"netlist": circuit.netlist}
         self.circuit = circuit
         if sc.timestep is not None:
@@ -267,6 +254,9 @@ class Simulation:
         self.groups = function_groups(circuit)
         self._init_state()
         self.control = self._controls()
+        spec_state = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        self._initial = np.empty(mujoco.mj_stateSize(self.model, spec_state))
+        mujoco.mj_getState(self.model, self.data, self._initial, spec_state)
         self.wall_setup = time.perf_counter() - t0
 
     # ---- building ---------------------------------------------------------------------
@@ -348,7 +338,7 @@ class Simulation:
     def _controls(self) -> np.ndarray:
         """Commands (nstep x nu) from the scenario's section inputs."""
         sc, m, c = self.scenario, self.model, self.circuit
-        drives = _drives(c)
+        drives = section_drives(c)
         h = m.opt.timestep
         self.nstep = max(1, round(self.duration / h))
         t = np.arange(self.nstep) * h
@@ -366,9 +356,7 @@ class Simulation:
             if act is None:
                 raise ScenarioError(f"{where}: section {sec!r} names no actuator with drive=, "
                                     "so no ctrl reaches it")
-            plug = [i for i in range(m.nu) if m.actuator_plugin[i] >= 0]
-            a = ([i for i in plug if m.actuator(i).name == act] or   # as the plugin binds:
-                 [i for i in plug if m.actuator(i).name.endswith(act)])  # a prefix is fine
+            a = [i for i, e in actuator_elements(m, instances(m)[0], c).items() if e == act]
             if not a:
                 raise ScenarioError(f"{where}: section {sec!r} is driven by {act!r}, which is "
                                     "no plugin actuator of the model")
@@ -385,8 +373,7 @@ class Simulation:
         h = m.opt.timestep
         n = self.nstep
         spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-        state = np.empty(mujoco.mj_stateSize(m, spec))
-        mujoco.mj_getState(m, d, state, spec)
+        state = self._initial.copy()   # every run() starts from the initial state
         sens = np.empty((n + 1, m.nsensordata))
         # chunk ends: every `chunk` s, and where the payload changes
         ends = set(range(0, n, max(1, round(chunk / h))))
@@ -473,8 +460,10 @@ class Simulation:
                                             "tip position"))
                     cols.append(site_pos[:, k, ax])
         ctrl = np.vstack([self.control, self.control[-1:]])
+        inst = instances(m)[0]
+        bound = actuator_elements(m, inst, c)
         for i, a in enumerate(self.ctrl_names):
-            owner = max((e for e in c.element_names if a.endswith(e)), key=len, default=a)
+            owner = bound.get(i) or a
             channels.append(Channel(f"ctrl.{a}", "-", self.groups.get(owner, "machine"),
                                     "command"))
             cols.append(ctrl[:, i])
@@ -492,11 +481,16 @@ class Simulation:
 def _replace_world_geoms(spec: mujoco.MjSpec, scene: Path) -> None:
     """A scene (ground with a trench, obstacles): the geoms of the scene file's worldbody
     replace the machine model's own world geoms (its flat ground). The scene file is
-    compiled alone first, so its frames, defaults and materials are resolved."""
+    compiled alone first, so its frames, defaults and material colours are resolved
+    (textures are not carried over)."""
     try:
         sm = mujoco.MjSpec.from_file(str(scene)).compile()
     except ValueError as e:
         raise RunError(f"{scene}: {e}") from None
+    if sm.nbody > 1:
+        raise RunError(f"{scene}: a scene holds world geoms only (ground, trench, obstacles); "
+                       f"body {sm.body(1).name or 1!r} is not supported: put machines and "
+                       "moving parts in the model")
     for g in list(spec.worldbody.geoms):
         spec.delete(g)
     for g in range(sm.ngeom):
@@ -512,20 +506,49 @@ def _replace_world_geoms(spec: mujoco.MjSpec, scene: Path) -> None:
             gap=sm.geom_gap[g], group=sm.geom_group[g])
 
 
-def override_parameter(c: Circuit, key: str, value: Any, where: str) -> Circuit:
-    """``c`` with ``element.parameter`` set to ``value`` (number, table points or netlist
-    text); a mistake is a RunError beginning with ``where`` and naming near matches."""
-    elem = key.split(".", 1)[0]
-    if "." not in key:
-        raise RunError(f"{where}: write element.parameter=value")
-    if elem not in c.element_names and elem != "fluid":
-        import difflib
-        near = difflib.get_close_matches(elem, list(c.element_names), n=3, cutoff=0.6)
-        hint = f" (did you mean {', '.join(near)}?)" if near else ""
-        raise RunError(f"{where}: no element {elem!r} in the circuit{hint}")
+def override_parameters(c: Circuit, edits: Sequence[tuple[str, Any, str]]) -> Circuit:
+    """``c`` with every ``(element.parameter, value, where)`` applied together, then checked
+    once (so ``pcrack`` and ``pfull`` can be raised in either order); values are numbers,
+    table points or netlist text. A mistake is a RunError beginning with the ``where`` of the
+    edit it concerns, naming near matches."""
+    if not edits:
+        return c
+    lines = c.netlist.splitlines()
+    for key, value, where in edits:
+        elem, _, param = key.partition(".")
+        if not param or not elem:
+            raise RunError(f"{where}: write element.parameter=value")
+        if elem not in c.element_names and elem not in ("fluid", "solver"):
+            import difflib
+            near = difflib.get_close_matches(elem, list(c.element_names), n=3, cutoff=0.6)
+            hint = f" (did you mean {', '.join(near)}?)" if near else ""
+            raise RunError(f"{where}: no element {elem!r} in the circuit{hint}")
+        text = "".join(_format_value(value).split())
+        if not text:
+            raise RunError(f"{where}: no value")
+        for i, line in enumerate(lines):
+            words = line.split()
+            if words and (words[0] == elem if elem in ("fluid", "solver") else
+                          len(words) > 1 and words[1] == elem and words[0] not in ("excahyd",)):
+                kept = [w for w in words if not w.startswith(param + "=")]
+                lines[i] = " ".join([*kept, f"{param}={text}"])
+                break
+        else:
+            lines.append(f"{elem} {param}={text}")
     try:
-        return c.override(key, _format_value(value))
+        return Circuit("\n".join(lines) + "\n", "overrides")
     except NetlistError as e:
-        # the netlist's own source and line mean little here: the statement and element do
+        # the normalised netlist's line means little to a user: the statement, element and
+        # parameter do, and the edit they point at
         msg = re.sub(r"^.*?:\d+: (?=statement)", "", str(e), count=1)
-        raise RunError(f"{where}: {msg}") from None
+        def names_elem(k: str) -> bool:  # "(relief KP1)" or "(fluid)"
+            return re.search(rf"\((?:\w+ )?{re.escape(k.partition('.')[0])}\)", msg) is not None
+        named = [w for k, _, w in edits
+                 if names_elem(k) and f"'{k.partition('.')[2]}'" in msg]
+        wheres = named[:1] or [w for k, _, w in edits if names_elem(k)][:1]
+        raise RunError(f"{wheres[0] if wheres else 'parameter overrides'}: {msg}") from None
+
+
+def override_parameter(c: Circuit, key: str, value: Any, where: str) -> Circuit:
+    """``c`` with one ``element.parameter`` set (see ``override_parameters``)."""
+    return override_parameters(c, [(key, value, where)])
