@@ -85,6 +85,27 @@ def test_default_summary_agrees_with_the_file(default_run):
     assert abs(got - w) <= 0.0005 + 1e-12
 
 
+def test_dig_and_dump_does_what_it_says(default_run):
+    """The default cycle as its file describes it: the teeth go below ground level into the
+    trench, the upper structure swings to 90 degrees (pi/2 rad) and back to 0, and the
+    soil's weight is carried only while the bucket is full."""
+    cwd, _ = default_run
+    tb = record.read_table(cwd / "excahyd-run.rrd")
+    t = tb.time
+    col = {n: tb.values[:, k] for k, n in enumerate(tb.names)}
+    z, sw = col["site.bucket_tip.z"], col["joint.swing.q"]
+    dig = t < 4.0
+    assert z[dig].min() < -1.0                 # in the 1.8 m deep trench
+    assert abs(sw.max() - np.pi / 2) < 0.05    # 90 degrees within 3
+    assert abs(sw[-1]) < 0.05                  # and back over the trench
+    # the bucket is out of the trench before the swing turns it (no swing while digging)
+    swinging = np.abs(sw) > 0.02
+    assert z[swinging].min() > 0.0
+    sc = load_scenario("dig_and_dump")
+    (full_on, full_off), = sc.payload.full
+    assert full_on < t[np.argmax(sw)] < full_off + 1.0  # loaded on the way out
+
+
 @pytest.mark.parametrize("name", SHIPPED)
 def test_every_shipped_scenario_runs_and_csv_matches_export(name, tmp_path, capsys):
     rrd, csv, exp = tmp_path / "r.rrd", tmp_path / "run.csv", tmp_path / "exp.csv"
