@@ -285,3 +285,46 @@ def test_spool_csv_is_converted_through_the_stroke(tmp_path):
 def test_readme_first_command_is_excahyd_run():
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     assert "pip install . && excahyd run" in readme
+
+
+def test_recorded_body_transforms_compose_to_the_world_poses(tmp_path):
+    """The scene's entity tree holds each body's pose relative to its parent: composing them
+    from the root down must give MuJoCo's world pose of the bucket (xpos, xquat) at every
+    instant; rerun stores transforms as float32, so within 1e-5 m and 1e-5 in the
+    quaternion (float32 spacing near 10 m is 1e-6 m)."""
+    sim = Simulation(load_scenario("dig_and_dump"), duration=1.0)
+    res = sim.run()
+    rrd = tmp_path / "r.rrd"
+    record.write_rrd(rrd, res, np.arange(len(res.time)))
+    m = res.model
+    chain = []
+    b = m.body("bucket").id
+    while b:
+        chain.append(b)
+        b = m.body_parentid[b]
+    chain.reverse()
+    paths = {"/excavator20t/scene/" + "/".join(m.body(c).name for c in chain[:k + 1]): chain[k]
+             for k in range(len(chain))}
+    poses = {}
+    for ch in RrdReader(str(rrd)).stream().to_chunks():
+        if ch.entity_path in paths:
+            rb = ch.to_record_batch()
+            tr = np.array(rb.column("Transform3D:translation").to_pylist())[:, 0]
+            q = np.array(rb.column("Transform3D:quaternion").to_pylist())[:, 0]  # x y z w
+            poses[paths[ch.entity_path]] = (tr, q[:, [3, 0, 1, 2]])
+    assert set(poses) == set(chain)
+    pos = np.zeros((len(res.time), 3))
+    quat = np.tile([1.0, 0, 0, 0], (len(res.time), 1))
+    for c in chain:
+        tr, q = poses[c]
+        pos = pos + record._rotate(quat, tr)
+        quat = record._quat_mul(quat, q)
+    np.testing.assert_allclose(pos, res.body_pos[:, res_index(res, "bucket")], atol=1e-5)
+    sign = np.sign(np.sum(quat * res.body_quat[:, res_index(res, "bucket")], axis=1))
+    np.testing.assert_allclose(quat * sign[:, None], res.body_quat[:, res_index(res, "bucket")],
+                               atol=1e-5)
+
+
+def res_index(res, body: str) -> int:
+    """Index of a body in Result.body_pos (bodies in model order, the world left out)."""
+    return res.model.body(body).id - 1
