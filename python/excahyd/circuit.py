@@ -126,11 +126,25 @@ class Circuit:
 
     def element_type(self, element: str) -> str:
         """Type of an element (``cylinder``, ``section``, ...)."""
-        i = self._element(element)
-        return self._ffi.string(self._lib.exh_element_type(self._m, i)).decode()
+        types = self.__dict__.get("_types")
+        if types is None:  # the structure never changes: read it once
+            lib, ffi = self._lib, self._ffi
+            types = {ffi.string(lib.exh_element_name(self._m, i)).decode():
+                     ffi.string(lib.exh_element_type(self._m, i)).decode()
+                     for i in range(lib.exh_nelement(self._m))}
+            self.__dict__["_types"] = types
+        if element not in types:
+            raise KeyError(f"no element {element!r}")
+        return types[element]
 
     def ports(self, element: str) -> dict[str, str]:
         """The nodes on an element's ports and sensed-node parameters, by parameter name."""
+        cache = self.__dict__.setdefault("_ports", {})
+        if element not in cache:
+            cache[element] = self._read_ports(element)
+        return dict(cache[element])
+
+    def _read_ports(self, element: str) -> dict[str, str]:
         i = self._element(element)
         ffi, lib = self._ffi, self._lib
         t = next(k for k in range(lib.exh_ntype())

@@ -168,7 +168,7 @@ def _settled_supply(c: Circuit, state: np.ndarray, seconds: float) -> np.ndarray
     for name in c.input_names:
         if name.endswith((".v", ".w")):
             c.set(name, 0.0)
-    h = 1e-3
+    h = 10e-3  # the steady state is what counts: long L-stable steps reach it cheaply
     c.step(h, max(1, round(seconds / h)))
     out = state.copy()
     y = c.state_part("dynamic")

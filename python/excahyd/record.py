@@ -245,7 +245,7 @@ def _write_signals(rec, rr, res: Result, rows: np.ndarray, times, root: str) -> 
         path = f"{root}/signals/{ent}"
         rec.log(path, rr.SeriesLines(names=[f"{res.channels[k].name} [{res.channels[k].unit}]"
                                             for k in ks]), static=True)
-        vals = np.ascontiguousarray(res.values[np.ix_(rows, ks)])
+        vals = res.values[:, ks] if len(rows) == len(res.time) else res.values[np.ix_(rows, ks)]
         rec.send_columns(path, indexes=[times], columns=rr.Scalars.columns(scalars=vals))
 
 
@@ -342,8 +342,9 @@ def table_from_result(res: Result, rows: np.ndarray) -> Table:
     the same order (by entity path, then series), for ``excahyd run --csv``."""
     ents = signal_entities(res)
     ks = [k for ent in sorted(ents) for k in ents[ent]]
+    vals = res.values[:, ks] if len(rows) == len(res.time) else res.values[np.ix_(rows, ks)]
     return Table(time_ns=time_ns(res.time[rows]), names=[res.channels[k].name for k in ks],
-                 units=[res.channels[k].unit for k in ks], values=res.values[np.ix_(rows, ks)])
+                 units=[res.channels[k].unit for k in ks], values=vals)
 
 
 def _split_label(label: str) -> tuple[str, str]:

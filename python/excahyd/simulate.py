@@ -439,26 +439,27 @@ class Simulation:
             owner = name.rsplit(".", 1)[0]
             group = self.groups.get(owner, "solver" if owner == "solver" else "pumps")
             channels.append(Channel(name, unit, group, _quantity(name, unit, types.get(owner))))
-            cols.append(sens[:, a0 + k])
+            cols.append(a0 + k)
         del ns
         for j in self._joints:
             jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)
             hinge = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_HINGE
             channels.append(Channel(f"joint.{j}.q", "rad" if hinge else "m", "machine",
                                     "joint position"))
-            cols.append(sens[:, adr[f"excahyd_run_q_{j}"]])
+            cols.append(adr[f"excahyd_run_q_{j}"])
             channels.append(Channel(f"joint.{j}.qd", "rad/s" if hinge else "m/s", "machine",
                                     "joint velocity"))
-            cols.append(sens[:, adr[f"excahyd_run_qd_{j}"]])
+            cols.append(adr[f"excahyd_run_qd_{j}"])
         site_pos = np.stack([sens[:, adr[f"excahyd_run_sp_{s}"]:adr[f"excahyd_run_sp_{s}"] + 3]
                              for s in self._sites], axis=1) if self._sites else \
             np.zeros((n + 1, 0, 3))
-        for k, s in enumerate(self._sites):
+        for s in self._sites:
             if s.endswith("tip"):
                 for ax in range(3):
                     channels.append(Channel(f"site.{s}.{'xyz'[ax]}", "m", "machine",
                                             "tip position"))
-                    cols.append(site_pos[:, k, ax])
+                    cols.append(adr[f"excahyd_run_sp_{s}"] + ax)
+        nsens = len(cols)
         ctrl = np.vstack([self.control, self.control[-1:]])
         inst = instances(m)[0]
         bound = actuator_elements(m, inst, c)
@@ -466,14 +467,14 @@ class Simulation:
             owner = bound.get(i) or a
             channels.append(Channel(f"ctrl.{a}", "-", self.groups.get(owner, "machine"),
                                     "command"))
-            cols.append(ctrl[:, i])
         body_pos = np.stack([sens[:, adr[f"excahyd_run_bp_{b}"]:adr[f"excahyd_run_bp_{b}"] + 3]
                              for b in self._bodies], axis=1)
         body_quat = np.stack([sens[:, adr[f"excahyd_run_bq_{b}"]:adr[f"excahyd_run_bq_{b}"] + 4]
                               for b in self._bodies], axis=1)
         return Result(scenario=self.scenario, model=m, circuit=c,
                       time=np.arange(n + 1) * h, channels=channels,
-                      values=np.column_stack(cols), body_pos=body_pos, body_quat=body_quat,
+                      values=np.hstack([sens[:, np.array(cols[:nsens])], ctrl]),
+                      body_pos=body_pos, body_quat=body_quat,
                       site_pos=site_pos, wall_sim=wall, wall_setup=self.wall_setup,
                       groups=self.groups)
 
