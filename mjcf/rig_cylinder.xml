@@ -49,8 +49,15 @@
 <mujoco model="rig_cylinder">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- 1 ms and implicitfast: what the plugin is written for (RK4 is refused by the plugin). -->
-  <option timestep="0.001" integrator="implicitfast" gravity="0 0 -9.81"/>
+  <!-- 1 ms and implicitfast: what the plugin is written for (RK4 is refused by the plugin).
+       Two MuJoCo passes the rig does not use are switched off (docs/models.md): contact, as
+       nothing touches the mass (the world-load pair is excluded below, and no other body
+       exists), and island, as one joint and its one stop constraint are a single island.
+       Together they are 8 % of the rig's instructions per step. Set contact="enable" if you
+       add bodies that should touch. -->
+  <option timestep="0.001" integrator="implicitfast" gravity="0 0 -9.81">
+    <flag contact="disable" island="disable"/>
+  </option>
 
   <extension>
     <plugin plugin="excahyd.hydraulics">
