@@ -237,6 +237,32 @@ def test_rig_rings_at_the_hydraulic_natural_frequency():
     assert helpers.ringing_frequency(m, d, kick=2e-4, nstep=500) == pytest.approx(w_h, rel=0.01)
 
 
+def _rig_lossless(text: str) -> str:
+    """The shipped rig with constant beta (alpha 0, rigid hoses) and no cylinder friction."""
+    return (text.replace("alpha=0.005", "alpha=0").replace(" Kwall=3e9", "")
+            .replace("Fpre=20 fc=1e-4", "Fpre=0 fc=0").replace("b=5e3", "b=0"))
+
+
+@pytest.mark.parametrize("h", [1e-3, 2e-3])
+def test_rig_coupling_shifts_the_ringing_by_hw_squared_over_24(h):
+    """The plugin's coupling (forces from the start-of-step pressures, the circuit advanced
+    with the end-of-step velocity, x1 = x0 + h v1) is symplectic Euler across the oil spring:
+    second order, no numerical damping, and it raises an oscillation's frequency by
+    (h w)^2/24 (its step rotates the phase by 2 asin(h w/2)). Measured on the lossless rig at
+    mid-stroke (w = 180 rad/s, as in the test above) against the same rig at h = 25 us: the
+    frequency shift is (h w)^2/24 = 1.35e-3 at 1 ms and 5.4e-3 at 2 ms within 5 % (the
+    SDIRK2 circuit integrator's own phase error, about -(h w)^2/25 for a mode it integrates
+    alone, does not enter: the circuit sees the velocity as an input held over the step)."""
+    def ringing(dt: float) -> float:
+        m, d = _rig("mid", _rig_lossless)
+        m.opt.timestep = dt
+        excahyd.equilibrate(m, d)
+        return helpers.ringing_frequency(m, d, kick=2e-4, nstep=round(0.4 / dt))
+
+    w0 = ringing(2.5e-5)
+    assert (ringing(h) - w0) / w0 == pytest.approx((h * w0) ** 2 / 24, rel=0.05)
+
+
 def test_rig_energy_delivered_work_equals_mechanical_energy_change():
     """Lifting the shipped rig's 500 kg at full command for 1.5 s: the work the cylinder
     delivers to the mechanics, sum F_k v_(k+1) h (MuJoCo's semi-implicit Euler moves the load
