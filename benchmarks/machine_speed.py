@@ -6,9 +6,10 @@ with a spool gets a slow sinusoidal command with its own phase and period, 20 s)
 1. real-time factor at its timestep on one core, stepping inside mujoco.rollout (no Python
    in the loop), median of 3 runs, and the share of the step spent in the plugin's
    callbacks, measured directly (EXCAHYD_PROFILE timing inside compute and advance);
-2. the accuracy-speed curve: timesteps 0.25 .. 4 ms against a 0.1 ms reference: the largest
-   deviation of every cylinder extension (m) and chamber pressure (Pa) over the cycle,
-   normalised by that signal's range in the reference run, and the real-time factor;
+2. the accuracy-speed curve: timesteps 0.25 .. 4 ms against 0.1 ms references: the largest
+   deviation of every cylinder extension (m) and chamber pressure (Pa) over 4 s of the
+   cycle, normalised by that signal's range in the reference run, measured three ways
+   (accuracy()), and the real-time factor at each timestep;
 3. mujoco.rollout throughput with 2 threads against 1 (8 trajectories).
 
     python benchmarks/machine_speed.py [MODEL ...] [--seconds 20]
@@ -17,7 +18,11 @@ with a spool gets a slow sinusoidal command with its own phase and period, 20 s)
 from __future__ import annotations
 
 import argparse
+import contextlib
+import ctypes
+import math
 import os
+import pathlib
 import platform
 import time
 
@@ -73,6 +78,100 @@ def plugin_share(m: mujoco.MjModel, d: mujoco.MjData, wall: float) -> float:
     return total / wall
 
 
+HREF = 1e-4  # s, reference timestep (at most: a same-command reference divides h)
+TUBE = 1e-3  # s, time tolerance of the tube measure
+
+
+@contextlib.contextmanager
+def mujoco_profiler(on: bool):
+    """Switch MuJoCo's built-in profiler off (or leave it) for the block. The Python bindings
+    install a timer callback (mjcb_time, non-NULL although mujoco.get_mjcb_time() is None) at
+    import: mj_step then reads the clock about 30 times a step, which a C host that sets no
+    callback does not do."""
+    lib = ctypes.CDLL(str(next(pathlib.Path(mujoco.__file__).parent.glob("libmujoco.so*"))))
+    cb = ctypes.c_void_p.in_dll(lib, "mjcb_time")
+    saved = cb.value
+    if not on:
+        cb.value = None
+    try:
+        yield
+    finally:
+        cb.value = saved
+
+
+def signal_set(m: mujoco.MjModel) -> list[str]:
+    """Every cylinder's extension, then its two chamber pressures."""
+    c = excahyd.machine.circuit(m)
+    cyl = [e for e in c.element_names if c.element_type(e) == "cylinder"]
+    return [f"{e}.x" for e in cyl] + [f"{e}.{q}" for e in cyl for q in ("pA", "pB")]
+
+
+def simulate(name: str, init: np.ndarray, names: list[str], h: float, ctrl: np.ndarray,
+             every: int = 1) -> np.ndarray:
+    """Signals (nsample x len(names)) after every `every`-th step of a rollout at h."""
+    mm = load_any(name)
+    mm.opt.timestep = h
+    st, _ = mujoco.rollout.rollout(mm, mujoco.MjData(mm), init[None], ctrl[None])
+    dd = mujoco.MjData(mm)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    out = []
+    for s in st[0][every - 1::every]:
+        mujoco.mj_setState(mm, dd, s, spec)
+        sig = excahyd.read_signals(mm, dd)
+        out.append([sig[n] for n in names])
+    return np.array(out)
+
+
+def reference(name, init, names, dur):
+    """The 0.1 ms reference, every 4 ms, driven by the cycle sampled every 0.1 ms, and each
+    signal's range over it (the normalisation of every measure)."""
+    m = load_any(name)
+    ref = simulate(name, init, names, HREF, cycle(m, dur, HREF), every=round(4e-3 / HREF))
+    span = np.ptp(ref, axis=0)
+    span[span == 0] = 1.0
+    return ref, span
+
+
+def accuracy(name, init, names, dur, h, ref, span):
+    """Deviation of a run at timestep h, each signal's largest over the cycle divided by its
+    range, three ways:
+
+    1. pointwise every 4 ms against the 0.1 ms reference driven by the cycle sampled every
+       0.1 ms (the run gets it sampled every h: a zero-order hold h/2 late on average, an
+       O(h) difference of the input, not of the simulation);
+    2. pointwise at every step against a reference that gets the same command as the run
+       (the run's ctrl held over each step, integrated at h/k <= 0.1 ms);
+    3. as 2, but each sample may match the reference anywhere within +-1 ms (a tube around
+       the reference curve, as modelica-tools/csv-compare checks simulation results): an
+       event (the load landing on a stop) that the run resolves to its step boundary then
+       counts by its value, not by its timing.
+    """
+    m = load_any(name)
+    every = max(1, round(4e-3 / h))
+    ctrl = cycle(m, dur, h)
+    run = simulate(name, init, names, h, ctrl)
+    n = min(len(run[every - 1::every]), len(ref))
+    legacy = np.max(np.abs(run[every - 1::every][:n] - ref[:n]), axis=0) / span
+    k = max(1, math.ceil(h / HREF - 1e-9))
+    same = simulate(name, init, names, h / k, np.repeat(ctrl, k, axis=0))
+    at = np.arange(1, len(run) + 1) * k - 1           # the run's instants in `same`
+    point = np.max(np.abs(run - same[at]), axis=0) / span
+    w = round(TUBE * k / h)
+    pad = np.pad(same, ((w, w), (0, 0)), mode="edge")
+    win = np.lib.stride_tricks.sliding_window_view(pad, 2 * w + 1, axis=0)[at]
+    tube = np.max(np.min(np.abs(win - run[:, :, None]), axis=2), axis=0) / span
+    return legacy, point, tube
+
+
+def speed(name, init, seconds, h):
+    """Wall time of the cycle at timestep h, median of 3 rollouts on one core, s."""
+    mm = load_any(name)
+    mm.opt.timestep = h
+    ctrl = cycle(mm, seconds, h)
+    return float(np.median([timed_rollout(mm, mujoco.MjData(mm), init[None], ctrl[None])[0]
+                            for _ in range(3)]))
+
+
 def bench(name: str, seconds: float) -> None:
     m = load_any(name)
     h0 = m.opt.timestep
@@ -87,48 +186,37 @@ def bench(name: str, seconds: float) -> None:
         walls.append(wall)
         shares.append(plugin_share(m, d, wall))
     wall = float(np.median(walls))
+    with mujoco_profiler(False):
+        w_off = float(np.median([timed_rollout(m, mujoco.MjData(m), init[None], ctrl[None])[0]
+                                 for _ in range(3)]))
     print(f"real-time factor (1 core, median of 3): {seconds / wall:.0f}x "
           f"({wall / len(ctrl) * 1e6:.1f} us/step); plugin callbacks: "
-          f"{100 * float(np.median(shares)):.0f} % of the step")
+          f"{100 * float(np.median(shares)):.0f} % of the step; with MuJoCo's profiler off "
+          f"(as in a C host): {seconds / w_off:.0f}x ({w_off / len(ctrl) * 1e6:.1f} us/step)")
 
-    # accuracy-speed: deviation from a 0.1 ms reference, sampled every 4 ms
-    c = excahyd.machine.circuit(m)
-    cyl = [e for e in c.element_names if c.element_type(e) == "cylinder"]
-    names = [f"{e}.x" for e in cyl] + [f"{e}.{q}" for e in cyl for q in ("pA", "pB")]
+    # accuracy-speed (see accuracy() for the three measures)
+    names = signal_set(m)
+    k = sum(n.endswith(".x") for n in names)
     dur = min(seconds, 4.0)
-
-    def run(h: float) -> np.ndarray:
-        mm = load_any(name)
-        mm.opt.timestep = h
-        every = max(1, round(4e-3 / h))
-        ctl = cycle(mm, dur, h)
-        t0 = time.perf_counter()
-        st, _ = mujoco.rollout.rollout(mm, mujoco.MjData(mm), init[None], ctl[None])
-        wl = time.perf_counter() - t0
-        dd = mujoco.MjData(mm)
-        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-        out = []
-        for s in st[0][every - 1::every]:
-            mujoco.mj_setState(mm, dd, s, spec)
-            sig = excahyd.read_signals(mm, dd)
-            out.append([sig[n] for n in names])
-        return np.array(out), dur / wl
-
-    ref, _ = run(1e-4)
-    span = np.ptp(ref, axis=0)
-    span[span == 0] = 1.0
-    print("\n| timestep ms | max deviation, extensions (of range) | max deviation, pressures "
-          "(of range) | real-time factor |\n|---:|---:|---:|---:|")
+    ref, span = reference(name, init, names, dur)
+    print(f"\naccuracy over {dur:g} s of the cycle, worst signal, deviation / its range in "
+          "the reference (extensions | pressures); real-time factor: median of 3 runs of the "
+          f"{seconds:g} s cycle at that timestep (MuJoCo's profiler as installed by the Python "
+          "bindings | off, as in a C host)")
+    print("\n| timestep ms | pointwise, every 4 ms, vs 0.1 ms | pointwise, every step, vs same "
+          "command | +-1 ms tube, vs same command | real-time factor |\n|---:|---|---|---|---:|")
     for h in (0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3):
         try:
-            got, rtf = run(h)
+            leg, same, tube = accuracy(name, init, names, dur, h, ref, span)
         except Exception as e:  # noqa: BLE001  (a diverging timestep is a result too)
-            print(f"| {h * 1e3:g} | failed: {e} | | |")
+            print(f"| {h * 1e3:g} | failed: {e} | | | |")
             continue
-        n = min(len(got), len(ref))
-        dev = np.max(np.abs(got[:n] - ref[:n]), axis=0) / span
-        k = len(cyl)
-        print(f"| {h * 1e3:g} | {dev[:k].max():.2e} | {dev[k:].max():.2e} | {rtf:.0f} |")
+        w_on = speed(name, init, seconds, h)
+        with mujoco_profiler(False):
+            w_off = speed(name, init, seconds, h)
+        cells = [f"{d[:k].max():.1e} \\| {d[k:].max():.1e}" for d in (leg, same, tube)]
+        print(f"| {h * 1e3:g} | {' | '.join(cells)} | {seconds / w_on:.0f}x \\| "
+              f"{seconds / w_off:.0f}x |")
 
     # rollout threads
     nb = 8
