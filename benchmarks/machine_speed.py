@@ -106,13 +106,19 @@ def signal_set(m: mujoco.MjModel) -> list[str]:
     return [f"{e}.x" for e in cyl] + [f"{e}.{q}" for e in cyl for q in ("pA", "pB")]
 
 
+def at_timestep(name: str, h: float) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The model with timestep h and one MjData for it (the plugin warns once, at init, when
+    h is too long for a model's hydraulic natural frequency)."""
+    mm = load_any(name)
+    mm.opt.timestep = h
+    return mm, mujoco.MjData(mm)
+
+
 def simulate(name: str, init: np.ndarray, names: list[str], h: float, ctrl: np.ndarray,
              every: int = 1) -> np.ndarray:
     """Signals (nsample x len(names)) after every `every`-th step of a rollout at h."""
-    mm = load_any(name)
-    mm.opt.timestep = h
-    st, _ = mujoco.rollout.rollout(mm, mujoco.MjData(mm), init[None], ctrl[None])
-    dd = mujoco.MjData(mm)
+    mm, dd = at_timestep(name, h)
+    st, _ = mujoco.rollout.rollout(mm, dd, init[None], ctrl[None])
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     out = []
     for s in st[0][every - 1::every]:
@@ -164,12 +170,16 @@ def accuracy(name, init, names, dur, h, ref, span):
 
 
 def speed(name, init, seconds, h):
-    """Wall time of the cycle at timestep h, median of 3 rollouts on one core, s."""
-    mm = load_any(name)
-    mm.opt.timestep = h
+    """Wall time of the cycle at timestep h on one core, s: medians of 3 rollouts with
+    MuJoCo's profiler as the Python bindings leave it and of 3 with it off, alternating."""
+    mm, dd = at_timestep(name, h)
     ctrl = cycle(mm, seconds, h)
-    return float(np.median([timed_rollout(mm, mujoco.MjData(mm), init[None], ctrl[None])[0]
-                            for _ in range(3)]))
+    on, off = [], []
+    for _ in range(3):
+        on.append(timed_rollout(mm, dd, init[None], ctrl[None])[0])
+        with mujoco_profiler(False):
+            off.append(timed_rollout(mm, dd, init[None], ctrl[None])[0])
+    return float(np.median(on)), float(np.median(off))
 
 
 def bench(name: str, seconds: float) -> None:
@@ -179,16 +189,15 @@ def bench(name: str, seconds: float) -> None:
           f"{seconds:g} s cycle")
     init = initial_state(m)
     ctrl = cycle(m, seconds, h0)
-    walls, shares = [], []
+    walls, shares, offs = [], [], []
     for _ in range(3):
         d = mujoco.MjData(m)
         wall, _ = timed_rollout(m, d, init[None], ctrl[None])
         walls.append(wall)
         shares.append(plugin_share(m, d, wall))
-    wall = float(np.median(walls))
-    with mujoco_profiler(False):
-        w_off = float(np.median([timed_rollout(m, mujoco.MjData(m), init[None], ctrl[None])[0]
-                                 for _ in range(3)]))
+        with mujoco_profiler(False):
+            offs.append(timed_rollout(m, d, init[None], ctrl[None])[0])
+    wall, w_off = float(np.median(walls)), float(np.median(offs))
     print(f"real-time factor (1 core, median of 3): {seconds / wall:.0f}x "
           f"({wall / len(ctrl) * 1e6:.1f} us/step); plugin callbacks: "
           f"{100 * float(np.median(shares)):.0f} % of the step; with MuJoCo's profiler off "
@@ -211,9 +220,7 @@ def bench(name: str, seconds: float) -> None:
         except Exception as e:  # noqa: BLE001  (a diverging timestep is a result too)
             print(f"| {h * 1e3:g} | failed: {e} | | | |")
             continue
-        w_on = speed(name, init, seconds, h)
-        with mujoco_profiler(False):
-            w_off = speed(name, init, seconds, h)
+        w_on, w_off = speed(name, init, seconds, h)
         cells = [f"{d[:k].max():.1e} \\| {d[k:].max():.1e}" for d in (leg, same, tube)]
         print(f"| {h * 1e3:g} | {' | '.join(cells)} | {seconds / w_on:.0f}x \\| "
               f"{seconds / w_off:.0f}x |")
