@@ -12,7 +12,7 @@ with a spool gets a slow sinusoidal command with its own phase and period, 20 s)
    (accuracy()), and the real-time factor at each timestep;
 3. mujoco.rollout throughput with 2 threads against 1 (8 trajectories).
 
-    python benchmarks/machine_speed.py [MODEL ...] [--seconds 20]
+    python benchmarks/machine_speed.py [MODEL ...] [--seconds 20] [--dump DIR]
 """
 
 from __future__ import annotations
@@ -170,12 +170,12 @@ def accuracy(name, init, names, dur, h, ref, span):
 
 
 def speed(name, init, seconds, h):
-    """Wall time of the cycle at timestep h on one core, s: medians of 3 rollouts with
-    MuJoCo's profiler as the Python bindings leave it and of 3 with it off, alternating."""
+    """Wall time of the cycle at timestep h on one core, s: medians of 5 rollouts with
+    MuJoCo's profiler as the Python bindings leave it and of 5 with it off, alternating."""
     mm, dd = at_timestep(name, h)
     ctrl = cycle(mm, seconds, h)
     on, off = [], []
-    for _ in range(3):
+    for _ in range(5):
         on.append(timed_rollout(mm, dd, init[None], ctrl[None])[0])
         with mujoco_profiler(False):
             off.append(timed_rollout(mm, dd, init[None], ctrl[None])[0])
@@ -209,7 +209,7 @@ def bench(name: str, seconds: float) -> None:
     dur = min(seconds, 4.0)
     ref, span = reference(name, init, names, dur)
     print(f"\naccuracy over {dur:g} s of the cycle, worst signal, deviation / its range in "
-          "the reference (extensions | pressures); real-time factor: median of 3 runs of the "
+          "the reference (extensions | pressures); real-time factor: median of 5 runs of the "
           f"{seconds:g} s cycle at that timestep (MuJoCo's profiler as installed by the Python "
           "bindings | off, as in a C host)")
     print("\n| timestep ms | pointwise, every 4 ms, vs 0.1 ms | pointwise, every step, vs same "
@@ -236,11 +236,30 @@ def bench(name: str, seconds: float) -> None:
           f"{w1 / w2:.2f}x throughput")
 
 
+def dump(name: str, seconds: float, out: pathlib.Path) -> None:
+    """DIR/NAME.state (mjSTATE_FULLPHYSICS) and DIR/NAME.ctrl1, .ctrl2 (the cycle at 1 and
+    2 ms, nstep x nu), float64, for benchmarks/mj_host.c."""
+    out.mkdir(parents=True, exist_ok=True)
+    m = load_any(name)
+    stem = pathlib.Path(name).stem
+    initial_state(m).tofile(out / f"{stem}.state")
+    for h in (1e-3, 2e-3):
+        cycle(m, seconds, h).tofile(out / f"{stem}.ctrl{round(h * 1e3)}")
+    print(f"{out / stem}.state, .ctrl1, .ctrl2: {round(seconds / 1e-3)} and "
+          f"{round(seconds / 2e-3)} steps, nu {m.nu}")
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("models", nargs="*", default=["rig_cylinder", "borex2201", "excavator20t"])
     p.add_argument("--seconds", type=float, default=20.0)
+    p.add_argument("--dump", metavar="DIR", help="only write each model's initial state and "
+                   "its cycle's controls at 1 and 2 ms for benchmarks/mj_host.c, then stop")
     a = p.parse_args()
+    if a.dump:
+        for name in a.models:
+            dump(name, a.seconds, pathlib.Path(a.dump))
+        return
     print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
           f"MuJoCo {mujoco.__version__}, excahyd {excahyd.__version__}")
     for name in a.models:
