@@ -290,3 +290,23 @@ def test_rig_energy_delivered_work_equals_mechanical_energy_change():
     assert work == pytest.approx(de, rel=0.01)
     circuit = (s1["lift.W"] - s0["lift.W"]) - (s1["lift.Ef"] - s0["lift.Ef"])
     assert circuit == pytest.approx(de, rel=0.01)
+
+
+def test_equilibrate_starts_the_supply_side_at_rest():
+    """After equilibrate the pumps are already at their standby state: with the spools in
+    neutral nothing charges in the first milliseconds (without the settling the galleries
+    went from 0 to 5 MPa within 10 ms), and no work has been booked at t = 0."""
+    m = excahyd.load_model("excavator20t")
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("dig_start").id)
+    excahyd.equilibrate(m, d)
+    s0 = excahyd.read_signals(m, d)
+    assert s0["H1.W"] == 0.0 and s0["H2.W"] == 0.0 and s0["KP1.E"] == 0.0
+    for _ in range(100):
+        mujoco.mj_step(m, d)
+    s1 = excahyd.read_signals(m, d)
+    for p in ("G1.p", "G2.p", "Pn1.p", "Pn2.p", "R.p"):
+        # standby: the pump flow through the open centre and the negacon orifice; 50 kPa
+        # is 1 % of the 5 MPa the galleries charged to without the settling
+        assert abs(s1[p] - s0[p]) < 50e3, p
+    assert s0["Pn1.p"] > 1e6  # the negacon pilot is up: the pump is held at standby
