@@ -186,6 +186,7 @@ static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, d
                   double dh, double* g, int have_f) {
   const int n = m->ny;
   double prev = HUGE_VAL;
+  const int estimated = have_f == 2; /* w->f is an estimate: no convergence before an eval */
   for (int it = 0; it < m->maxiter; it++) {
     if (!have_f) exh_eval(m, w, u, Y, NULL, w->ds, s, w->f, NULL, 0, g, NULL);
     have_f = 0;
@@ -208,7 +209,7 @@ static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, d
       Y[i] += relax * w->dy[i];
       w->dyp[i] = w->dy[i];
     }
-    if (nr <= 1.0) {
+    if (nr <= 1.0 && !(estimated && it == 0)) {
       /* a stage below absolute vacuum is no solution of the physical problem (the
        * modulus vanishes there, so it would be a false fixed point) */
       for (int i = 0; i < m->npress; i++)
@@ -268,7 +269,10 @@ static int substep(const exh_model* m, exh_work* w, const double* u, double* y, 
     const double c = (1.0 - GAMMA) / GAMMA;
     for (int i = 0; i < n; i++) w->rhs[i] = w->yn[i] + c * (w->yg[i] - w->yn[i]);
     memcpy(y, w->yg, sizeof(double) * (size_t)n);
-    rc = newton(m, w, u, y, s0 + hs, gh, w->g1, 0);
+    /* f(Y1) from stage 1's equation, K1 = (Y1 - y_n)/(gamma h), instead of an evaluation */
+    const double igh = 1.0 / gh;
+    for (int i = 0; i < n; i++) w->f[i] = (w->yg[i] - w->yn[i]) * igh;
+    rc = newton(m, w, u, y, s0 + hs, gh, w->g1, 2);
   }
   if (rc == 0) {
     /* Overshoot test. For a linear mode z = h lambda, q = (Y2 - y_n)/(Y1 - y_n) falls
