@@ -469,7 +469,11 @@ mjPLUGIN_LIB_INIT(excahyd_hydraulics) {
   p.capabilityflags = mjPLUGIN_ACTUATOR | mjPLUGIN_SENSOR;
   p.nattribute = (int)(sizeof attributes / sizeof attributes[0]);
   p.attributes = attributes;
-  p.needstage = mjSTAGE_VEL;
+  /* The signals depend on the circuit state only, so the sensor is computed at the position
+   * stage: at the velocity stage MuJoCo would compute subtree velocities for it (mj_subtreeVel)
+   * in every step, whether the model has the sensor or not. Same values either way: nothing
+   * changes plugin_state between the two stages. */
+  p.needstage = mjSTAGE_POS;
   p.nstate = nstate_cb;
   p.nsensordata = nsensordata_cb;
   p.init = init_cb;
