@@ -38,6 +38,11 @@ static double path(exh_ctx* c, int a, int b, double cd, double A, const int k[3]
                    const double dA[3]) {
   const exh_fluid* fl = &c->m->fluid;
   double dp = c->pn[a] - c->pn[b], dqdp, dqda;
+  if (!c->J) { /* a residual: no derivatives */
+    double q = exh_orifice_q(fl, cd, A, dp);
+    exh_flow(c, a, b, q);
+    return q;
+  }
   double q = exh_orifice(fl, cd, A, dp, &dqdp, &dqda);
   exh_flow(c, a, b, q);
   if (c->J) {
@@ -355,7 +360,7 @@ static int section_setup(exh_build* b, exh_elem* e, char* err, int n) {
   return 0;
 }
 /* series combination of a metering edge a1 and the load check a2 */
-static double series_area(double a1, double a2, double* d1, double* d2) {
+static double series_area(double a1, double a2, double* d1, double* d2, int jac) {
   double s = a1 * a1 + a2 * a2;
   if (!(a1 > 0) || !(a2 > 0)) {
     *d1 = a2 > 0 && !(a1 > 0) ? 1.0 : 0.0; /* slope at a1 = 0 is 1 (a2 > 0) */
@@ -363,8 +368,12 @@ static double series_area(double a1, double a2, double* d1, double* d2) {
     return 0.0;
   }
   double r = sqrt(s);
-  *d1 = a2 * a2 * a2 / (s * r);
-  *d2 = a1 * a1 * a1 / (s * r);
+  if (jac) {
+    *d1 = a2 * a2 * a2 / (s * r);
+    *d2 = a1 * a1 * a1 / (s * r);
+  } else {
+    *d1 = *d2 = 0.0; /* not needed without a Jacobian */
+  }
   return a1 * a2 / r;
 }
 static void section_eval(const exh_elem* e, exh_ctx* c) {
@@ -384,7 +393,7 @@ static void section_eval(const exh_elem* e, exh_ctx* c) {
     double a2 = e->par[SE_CHK_AMAX] * r;
     double da2 = e->par[SE_CHK_AMAX] * dr / e->par[SE_CHK_PR];
     double d1, d2;
-    double A = series_area(a1, a2, &d1, &d2);
+    double A = series_area(a1, a2, &d1, &d2, c->J != NULL);
     int k[3] = {col, exh_py(c, nP), exh_py(c, nA)};
     double dA[3] = {d1 * dpa, d2 * da2, -d2 * da2};
     qpa = path(c, nP, nA, cd, A, k, dA);
@@ -398,7 +407,7 @@ static void section_eval(const exh_elem* e, exh_ctx* c) {
     double a2 = e->par[SE_CHK_AMAX] * r;
     double da2 = e->par[SE_CHK_AMAX] * dr / e->par[SE_CHK_PR];
     double d1, d2;
-    double A = series_area(a1, a2, &d1, &d2);
+    double A = series_area(a1, a2, &d1, &d2, c->J != NULL);
     int k[3] = {col, exh_py(c, nP), exh_py(c, nB)};
     double dA[3] = {-d1 * dpb, d2 * da2, -d2 * da2};
     qpb = path(c, nP, nB, cd, A, k, dA);

@@ -12,8 +12,6 @@
  * below pvap while its vapour volume grows, and its pressure can never reach
  * vacuum (E -> 0 there, as in the entrained-air formula). */
 #define EXH_CAV_POW 8
-/* absolute pressure floor inside the entrained-air formula, Pa */
-#define EXH_PABS_MIN 1.0
 
 /* the entrained-air formula at absolute pressure P >= EXH_PABS_MIN, and dE/dP */
 static double air_modulus(const exh_fluid* f, double P, double* dE) {

@@ -37,10 +37,46 @@ double* exh_fluid_table(const exh_fluid* f);
 
 /* effective bulk modulus at gauge pressure p, and its derivative d(beta)/dp */
 double exh_fluid_beta(const exh_fluid* f, double p, double* dbeta_dp);
+/* absolute pressure floor inside the entrained-air formula, Pa */
+#define EXH_PABS_MIN 1.0
+/* The same, with the table's segment (the common case: alpha > 0, 1 Pa <= P < 2^32 Pa
+ * absolute) inlined into the node loop; every other case calls exh_fluid_beta. Identical
+ * results. Cubic Hermite segment picked from the bits of P: its binary exponent and the top
+ * EXH_ETAB_BITS bits of its mantissa (fluid.c). */
+static inline double exh_fluid_beta_fast(const exh_fluid* f, double p, double* dbeta_dp) {
+  double P = f->patm + p;
+  if (f->alpha > 0.0 && f->etab && P >= EXH_PABS_MIN && P < 0x1p32) {
+    unsigned long long bits;
+    __builtin_memcpy(&bits, &P, sizeof bits);
+    int e = (int)((bits >> 52) & 0x7ff) - 1023;
+    int k = (int)((bits >> (52 - EXH_ETAB_BITS)) & ((1u << EXH_ETAB_BITS) - 1));
+    const double* s = f->etab + 6 * ((e << EXH_ETAB_BITS) + k);
+    double t = (P - s[0]) * s[1], t2 = t * t, t3 = t2 * t;
+    double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2,
+           h11 = t3 - t2;
+    double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d11 = 3 * t2 - 2 * t;
+    *dbeta_dp = (d00 * (s[2] - s[3]) + d10 * s[4] + d11 * s[5]) * s[1];
+    return h00 * s[2] + h10 * s[4] + h01 * s[3] + h11 * s[5];
+  }
+  return exh_fluid_beta(f, p, dbeta_dp);
+}
 /* orifice flow from a to b for pressure drop dp = pa - pb through area A:
  * turbulent law with a C1 laminar region; derivatives by dp and by A. */
 double exh_orifice(const exh_fluid* f, double cd, double area, double dp, double* dq_ddp,
                    double* dq_darea);
+/* the same flow without derivatives (Newton residuals; bit-identical to exh_orifice's) */
+static inline double exh_orifice_q(const exh_fluid* f, double cd, double area, double dp) {
+  if (!(area > 1e-30)) return 0.0;
+  double pt = f->ptk / (cd * cd * area);
+  double adp = __builtin_fabs(dp);
+  if (adp >= pt) {
+    double q = cd * area * __builtin_sqrt(2.0 * adp / f->rho);
+    return dp >= 0 ? q : -q;
+  }
+  double qt = cd * area * __builtin_sqrt(2.0 * pt / f->rho);
+  double u = dp / pt;
+  return qt * (u * (5.0 - u * u) * 0.25);
+}
 /* smooth clip of u to [0,1], exactly 0 at u <= 0 and 1 at u >= 1, C1, with
  * quadratic corners of width w (0 <= w < 0.5); derivative in *dr. */
 double exh_sramp(double u, double w, double* dr);
@@ -162,6 +198,8 @@ struct exh_model_ {
   exh_elem* elem;
   exh_node* node;
   int* node_yi;               /* node_yi[n] = node[n].yi, compact for the hot path */
+  int neval;                  /* elements that have an eval function */
+  const exh_elem** evals;     /* them, in netlist order [neval] (the hot loop skips the rest) */
   char** input_name; const char** input_unit;
   unsigned char* input_kind;  /* EXH_IN_*, classified once at build for exh_set_input */
   char** signal_name; const char** signal_unit;
@@ -177,7 +215,7 @@ struct exh_model_ {
   /* offsets in the state array */
   int nd;                     /* discrete states */
   int off_u, off_y, off_a, off_d, off_stat;
-  int off_jac;                /* iteration matrix kept between steps: [valid, gamma*h, LU values (lu.nnz)] */
+  int off_jac;                /* iteration matrix kept between steps: [valid, gamma*h, packed LU (lu.nnz)] */
   exh_lu lu;
   char* netlist;              /* normalised text */
   char* source;               /* name of the source text, for messages */
@@ -207,6 +245,7 @@ struct exh_work_ {
   double* vol;     /* volume per node, m^3 [nnode] */
   double* dvol;    /* its rate, m^3/s [nnode] */
   double* J;       /* dense n*n Jacobian, then iteration matrix and its LU [n*n] */
+  double* lu;      /* the LU factors packed for the solve (exh_lu_pack) [lu.nnz] */
   double* f;       /* rates of y [n] */
   double* yn;      /* y at the start of the substep [n] */
   double* yg;      /* y at the TR stage [n] */
@@ -306,7 +345,9 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
 int exh_lu_plan(exh_lu* lu, int n, const unsigned char* pattern);
 void exh_lu_free(exh_lu* lu);
 int exh_lu_factor(const exh_lu* lu, double* a);
-void exh_lu_solve(const exh_lu* lu, const double* a, double* x, double* tmp);
+/* packed factors of the factored dense a: [L entries, U entries, 1/pivots], lu->nnz values */
+void exh_lu_pack(const exh_lu* lu, const double* a, double* v);
+void exh_lu_solve(const exh_lu* lu, const double* v, double* x, double* tmp);
 
 /* force (N) of a cylinder or joint torque (N*m) of a motor from node pressures and inputs */
 double exh_actuator_force(const exh_elem* e, const double* pn, const double* u,

@@ -99,6 +99,7 @@ static void free_model(exh_model* m) {
   free(m->elem);
   free(m->node);
   free(m->node_yi);
+  free((void*)m->evals);
   free(m->yscale);
   free(m->jr_start);
   free(m->jr_col);
@@ -442,6 +443,11 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
   m->node_yi = (int*)malloc(sizeof(int) * (size_t)(m->nnode > 0 ? m->nnode : 1));
   if (!m->node_yi) goto oom;
   for (int n = 0; n < m->nnode; n++) m->node_yi[n] = m->node[n].yi;
+  m->evals = (const exh_elem**)malloc(sizeof(exh_elem*) * (size_t)(m->nelem > 0 ? m->nelem : 1));
+  if (!m->evals) goto oom;
+  m->neval = 0;
+  for (int i = 0; i < m->nelem; i++)
+    if (m->elem[i].type->eval) m->evals[m->neval++] = &m->elem[i];
   /* dynamic states after pressures; accumulators: 2 per node, then elements */
   m->ny = m->npress;
   m->nacc = 2 * m->nnode;

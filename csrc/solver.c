@@ -33,8 +33,10 @@ exh_work* exh_work_new(const exh_model* m) {
   w->m = m;
   int n = m->ny, nn = m->nnode, na = m->nacc > 0 ? m->nacc : 1;
   w->n = n;
-  size_t total = (size_t)4 * (size_t)nn + (size_t)n * (size_t)n + (size_t)8 * (size_t)n +
-                 (size_t)4 * (size_t)na + (size_t)(m->nsignal > 0 ? m->nsignal : 1);
+  int nz = m->lu.nnz > 0 ? m->lu.nnz : 1; /* 0 while the model is being built */
+  size_t total = (size_t)4 * (size_t)nn + (size_t)n * (size_t)n + (size_t)nz +
+                 (size_t)8 * (size_t)n + (size_t)4 * (size_t)na +
+                 (size_t)(m->nsignal > 0 ? m->nsignal : 1);
   double* p = (double*)calloc(total, sizeof(double));
   if (!p) {
     free(w);
@@ -45,6 +47,7 @@ exh_work* exh_work_new(const exh_model* m) {
   w->vol = p; p += nn;
   w->dvol = p; p += nn;
   w->J = p; p += (size_t)n * (size_t)n;
+  w->lu = p; p += nz;
   w->f = p; p += n;
   w->yn = p; p += n;
   w->yg = p; p += n;
@@ -94,9 +97,9 @@ void exh_eval(const exh_model* m, exh_work* w, const double* u, const double* y,
   c.pattern = pattern;
   c.arate = arate;
   c.sig = sig;
-  for (int i = 0; i < m->nelem; i++) {
-    const exh_elem* e = &m->elem[i];
-    if (e->type->eval) e->type->eval(e, &c);
+  for (int i = 0; i < m->neval; i++) {
+    const exh_elem* e = m->evals[i];
+    e->type->eval(e, &c);
   }
   /* continuity per node: dp/dt = (q - dV/dt) / C(p), C = V/E(p) + C_wall */
   const exh_fluid* fl = &m->fluid;
@@ -120,7 +123,7 @@ void exh_eval(const exh_model* m, exh_work* w, const double* u, const double* y,
     if (nd->yi < 0) continue;
     const int r = nd->yi;
     double db;
-    double beta = exh_fluid_beta(fl, p, &db);
+    double beta = exh_fluid_beta_fast(fl, p, &db);
     double C = V / beta + nd->cwall;
     double dC = -V * db / (beta * beta);
     double ic = 1.0 / C;
@@ -143,8 +146,8 @@ static double wnorm(const exh_model* m, const double* dy, const double* y) {
   return r;
 }
 
-/* Evaluate f and J at Y and form and factor M = I - dh J in w->J; keep a copy in
- * the state's matrix segment so that later steps can reuse it. */
+/* Evaluate f and J at Y and form and factor M = I - dh J in w->J, packed into w->lu; keep a
+ * copy in the state's matrix segment so that later steps can reuse it. */
 static int factor_at(const exh_model* m, exh_work* w, const double* u, const double* Y, double s,
                      double dh, double* g) {
   const int n = m->ny, nz = m->lu.nnz;
@@ -154,12 +157,12 @@ static int factor_at(const exh_model* m, exh_work* w, const double* u, const dou
   for (int k = 0; k < nz; k++) w->J[pos[k]] *= -dh;
   for (int i = 0; i < n; i++) w->J[i * n + i] += 1.0;
   int rc = exh_lu_factor(&m->lu, w->J);
+  if (rc == 0) exh_lu_pack(&m->lu, w->J, w->lu);
   double* js = w->jst;
   if (js) {
     js[0] = rc == 0 ? 1.0 : 0.0;
     js[1] = dh;
-    if (rc == 0)
-      for (int k = 0; k < nz; k++) js[2 + k] = w->J[pos[k]];
+    if (rc == 0) memcpy(js + 2, w->lu, sizeof(double) * (size_t)nz);
   }
   return rc;
 }
@@ -168,9 +171,7 @@ static int factor_at(const exh_model* m, exh_work* w, const double* u, const dou
 static int load_kept(const exh_model* m, exh_work* w, double dh) {
   const double* js = w->jst;
   if (!js || js[0] != 1.0 || js[1] != dh) return 0;
-  const int nz = m->lu.nnz;
-  const int* pos = m->lu.pos;
-  for (int k = 0; k < nz; k++) w->J[pos[k]] = js[2 + k];
+  memcpy(w->lu, js + 2, sizeof(double) * (size_t)m->lu.nnz);
   return 1;
 }
 
@@ -192,7 +193,7 @@ static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, d
     have_f = 0;
     w->iters++;
     for (int i = 0; i < n; i++) w->dy[i] = -(Y[i] - dh * w->f[i] - w->rhs[i]);
-    exh_lu_solve(&m->lu, w->J, w->dy, w->tmp);
+    exh_lu_solve(&m->lu, w->lu, w->dy, w->tmp);
     double nr = wnorm(m, w->dy, Y);
     if (!(nr < HUGE_VAL)) return -1; /* NaN or inf */
     /* Iterates that jump back and forth across the solution (increments reversing while

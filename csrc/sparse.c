@@ -8,6 +8,9 @@
  * diagonally dominant (1 + d h G_ii / C_i against -d h G_ij / C_i) and the
  * other states couple weakly; a pivot that is not clearly nonzero fails the
  * factorisation and the solver retries with a smaller substep, where M -> I.
+ * The factors are then packed (exh_lu_pack) into one contiguous array in the order the
+ * solve reads them: L below the diagonal, U above it, the inverse pivots; that array is
+ * what the solve uses and what the state keeps between steps.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -145,19 +148,31 @@ int exh_lu_factor(const exh_lu* lu, double* a) {
   return 0;
 }
 
-void exh_lu_solve(const exh_lu* lu, const double* a, double* x, double* z) {
+void exh_lu_pack(const exh_lu* lu, const double* a, double* v) {
+  const int n = lu->n, nl = lu->lstart[n], nu = lu->ustart[n];
+  for (int t = 0; t < nl; t++) v[t] = a[lu->loff[t]];
+  for (int t = 0; t < nu; t++) v[nl + t] = a[lu->uoff[t]];
+  for (int k = 0; k < n; k++) v[nl + nu + k] = 1.0 / a[lu->doff[k]];
+}
+
+void exh_lu_solve(const exh_lu* lu, const double* v, double* x, double* z) {
   const int n = lu->n;
   const int* perm = lu->perm;
+  const int* li = lu->li;
+  const int* uj = lu->uj;
+  const double* lv = v;
+  const double* uv = v + lu->lstart[n];
+  const double* idg = uv + lu->ustart[n];
   for (int k = 0; k < n; k++) z[k] = x[perm[k]];
   for (int k = 0; k < n; k++) {
     const double zk = z[k];
     if (zk == 0.0) continue;
-    for (int t = lu->lstart[k]; t < lu->lstart[k + 1]; t++) z[lu->li[t]] -= a[lu->loff[t]] * zk;
+    for (int t = lu->lstart[k]; t < lu->lstart[k + 1]; t++) z[li[t]] -= lv[t] * zk;
   }
   for (int k = n - 1; k >= 0; k--) {
     double s = z[k];
-    for (int t = lu->ustart[k]; t < lu->ustart[k + 1]; t++) s -= a[lu->uoff[t]] * z[lu->uj[t]];
-    z[k] = s / a[lu->doff[k]];
+    for (int t = lu->ustart[k]; t < lu->ustart[k + 1]; t++) s -= uv[t] * z[uj[t]];
+    z[k] = s * idg[k];
   }
   for (int k = 0; k < n; k++) x[perm[k]] = z[k];
 }
