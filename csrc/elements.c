@@ -34,8 +34,9 @@ static inline double clip01(double u, double* d) {
 /* One orifice path from node a to node b with area A. The area may depend on
  * up to three states (cols k[i], sensitivities dA[i]); the pressures of a and
  * b enter through dp. Adds the flow and its Jacobian; returns Q. */
-static double path(exh_ctx* c, int a, int b, double cd, double A, const int k[3],
-                   const double dA[3]) {
+#define EXH_INLINE static inline __attribute__((always_inline))
+EXH_INLINE double path(exh_ctx* c, int a, int b, double cd, double A, const int k[3],
+                       const double dA[3]) {
   const exh_fluid* fl = &c->m->fluid;
   double dp = c->pn[a] - c->pn[b], dqdp, dqda;
   if (!c->J) { /* a residual: no derivatives */

@@ -94,67 +94,6 @@ double exh_fluid_beta(const exh_fluid* f, double p, double* dbeta) {
   return air_modulus(f, P, dbeta);
 }
 
-double exh_orifice(const exh_fluid* f, double cd, double area, double dp, double* dq_ddp,
-                   double* dq_da) {
-  /* below 1e-30 m^2 (a femtometre square) a passage is closed: it also keeps pt finite */
-  if (!(area > 1e-30)) {
-    *dq_ddp = 0.0;
-    *dq_da = 0.0;
-    return 0.0;
-  }
-  /* Transition pressure from the critical Reynolds number with the hydraulic
-   * diameter of a round hole of the same area:
-   *   pt = rho/2 * (Re_c nu / (Cd Dh))^2,  Dh = sqrt(4A/pi)
-   *      = rho Re_c^2 nu^2 pi / (8 Cd^2 A)  (f->ptk / (Cd^2 A), no square root).
-   * |dp| >= pt: turbulent Q = Cd A sqrt(2|dp|/rho) sign(dp).
-   * |dp| <  pt: Q = Qt u (5 - u^2)/4, u = dp/pt, Qt = Cd A sqrt(2 pt/rho):
-   * the odd cubic that matches Q and dQ/ddp at |u| = 1 (C1) and has the finite
-   * slope 5/4 Qt/pt at dp = 0. */
-  double pt = f->ptk / (cd * cd * area);
-  double adp = fabs(dp);
-  if (adp >= pt) {
-    double q = cd * area * sqrt(2.0 * adp / f->rho);
-    *dq_ddp = q / (2.0 * adp);
-    *dq_da = (dp >= 0 ? q : -q) / area;
-    return dp >= 0 ? q : -q;
-  }
-  double qt = cd * area * sqrt(2.0 * pt / f->rho);
-  double u = dp / pt;
-  double g = u * (5.0 - u * u) * 0.25;
-  double dg = (5.0 - 3.0 * u * u) * 0.25;
-  *dq_ddp = qt * dg / pt;
-  /* Qt ~ A^(1/2), pt ~ 1/A:  dQ/dA = Qt/A (g/2 + u g') */
-  *dq_da = qt / area * (0.5 * g + u * dg);
-  return qt * g;
-}
-
-double exh_sramp(double u, double w, double* dr) {
-  if (u <= 0.0) {
-    *dr = 0.0;
-    return 0.0;
-  }
-  if (u >= 1.0) {
-    *dr = 0.0;
-    return 1.0;
-  }
-  if (w <= 0.0) {
-    *dr = 1.0;
-    return u;
-  }
-  double k = 1.0 / (1.0 - w);
-  if (u < w) {
-    *dr = u * k / w;
-    return 0.5 * u * u * k / w;
-  }
-  if (u > 1.0 - w) {
-    double v = 1.0 - u;
-    *dr = v * k / w;
-    return 1.0 - 0.5 * v * v * k / w;
-  }
-  *dr = k;
-  return (u - 0.5 * w) * k;
-}
-
 double exh_table_eval(const exh_table* t, double x, double* dydx) {
   int n = t->n;
   if (x <= t->x[0]) {

@@ -60,10 +60,42 @@ static inline double exh_fluid_beta_fast(const exh_fluid* f, double p, double* d
   }
   return exh_fluid_beta(f, p, dbeta_dp);
 }
-/* orifice flow from a to b for pressure drop dp = pa - pb through area A:
- * turbulent law with a C1 laminar region; derivatives by dp and by A. */
-double exh_orifice(const exh_fluid* f, double cd, double area, double dp, double* dq_ddp,
-                   double* dq_darea);
+/* Orifice flow from a to b for pressure drop dp = pa - pb through area A: turbulent law with
+ * a C1 laminar region; derivatives by dp and by A. Inline (as are the two below): these are
+ * the inner loop of every evaluation. */
+static inline double exh_orifice(const exh_fluid* f, double cd, double area, double dp,
+                                 double* dq_ddp, double* dq_da) {
+  /* below 1e-30 m^2 (a femtometre square) a passage is closed: it also keeps pt finite */
+  if (!(area > 1e-30)) {
+    *dq_ddp = 0.0;
+    *dq_da = 0.0;
+    return 0.0;
+  }
+  /* Transition pressure from the critical Reynolds number with the hydraulic
+   * diameter of a round hole of the same area:
+   *   pt = rho/2 * (Re_c nu / (Cd Dh))^2,  Dh = sqrt(4A/pi)
+   *      = rho Re_c^2 nu^2 pi / (8 Cd^2 A)  (f->ptk / (Cd^2 A), no square root).
+   * |dp| >= pt: turbulent Q = Cd A sqrt(2|dp|/rho) sign(dp).
+   * |dp| <  pt: Q = Qt u (5 - u^2)/4, u = dp/pt, Qt = Cd A sqrt(2 pt/rho):
+   * the odd cubic that matches Q and dQ/ddp at |u| = 1 (C1) and has the finite
+   * slope 5/4 Qt/pt at dp = 0. */
+  double pt = f->ptk / (cd * cd * area);
+  double adp = __builtin_fabs(dp);
+  if (adp >= pt) {
+    double q = cd * area * __builtin_sqrt(2.0 * adp / f->rho);
+    *dq_ddp = q / (2.0 * adp);
+    *dq_da = (dp >= 0 ? q : -q) / area;
+    return dp >= 0 ? q : -q;
+  }
+  double qt = cd * area * __builtin_sqrt(2.0 * pt / f->rho);
+  double u = dp / pt;
+  double g = u * (5.0 - u * u) * 0.25;
+  double dg = (5.0 - 3.0 * u * u) * 0.25;
+  *dq_ddp = qt * dg / pt;
+  /* Qt ~ A^(1/2), pt ~ 1/A:  dQ/dA = Qt/A (g/2 + u g') */
+  *dq_da = qt / area * (0.5 * g + u * dg);
+  return qt * g;
+}
 /* the same flow without derivatives (Newton residuals; bit-identical to exh_orifice's) */
 static inline double exh_orifice_q(const exh_fluid* f, double cd, double area, double dp) {
   if (!(area > 1e-30)) return 0.0;
@@ -79,7 +111,32 @@ static inline double exh_orifice_q(const exh_fluid* f, double cd, double area, d
 }
 /* smooth clip of u to [0,1], exactly 0 at u <= 0 and 1 at u >= 1, C1, with
  * quadratic corners of width w (0 <= w < 0.5); derivative in *dr. */
-double exh_sramp(double u, double w, double* dr);
+static inline double exh_sramp(double u, double w, double* dr) {
+  if (u <= 0.0) {
+    *dr = 0.0;
+    return 0.0;
+  }
+  if (u >= 1.0) {
+    *dr = 0.0;
+    return 1.0;
+  }
+  if (w <= 0.0) {
+    *dr = 1.0;
+    return u;
+  }
+  double k = 1.0 / (1.0 - w);
+  if (u < w) {
+    *dr = u * k / w;
+    return 0.5 * u * u * k / w;
+  }
+  if (u > 1.0 - w) {
+    double v = 1.0 - u;
+    *dr = v * k / w;
+    return 1.0 - 0.5 * v * v * k / w;
+  }
+  *dr = k;
+  return (u - 0.5 * w) * k;
+}
 
 /* ---- parameter tables ---------------------------------------------------- */
 enum { EXH_PNUM = 0, EXH_PTABLE = 1, EXH_PPORT = 2, EXH_PSENSE = 3, EXH_PELEM = 4 };
@@ -184,6 +241,7 @@ typedef struct {
   int* pos;        /* their offsets in the dense n*n array (original indices) [nnz] */
   int* lstart;     /* per pivot k: [lstart[k], lstart[k+1]) rows below it in L [n+1] */
   int* li;         /* permuted row index */
+  int* lk;         /* the pivot (column) of each L entry, for the flat forward solve */
   int* ustart;     /* per pivot k: columns right of it in U [n+1] */
   int* uj;         /* permuted column index */
   int* loff;       /* dense offset of each L entry (row perm[li], column perm[k]) */

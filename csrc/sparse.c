@@ -23,6 +23,7 @@ void exh_lu_free(exh_lu* lu) {
   free(lu->pos);
   free(lu->lstart);
   free(lu->li);
+  free(lu->lk);
   free(lu->ustart);
   free(lu->uj);
   free(lu->loff);
@@ -85,8 +86,9 @@ int exh_lu_plan(exh_lu* lu, int n, const unsigned char* pattern) {
   lu->lstart = (int*)malloc(sizeof(int) * (size_t)(n + 1));
   lu->ustart = (int*)malloc(sizeof(int) * (size_t)(n + 1));
   lu->li = (int*)malloc(sizeof(int) * (size_t)(nl ? nl : 1));
+  lu->lk = (int*)malloc(sizeof(int) * (size_t)(nl ? nl : 1));
   lu->uj = (int*)malloc(sizeof(int) * (size_t)(nu ? nu : 1));
-  if (!lu->pos || !lu->lstart || !lu->ustart || !lu->li || !lu->uj) goto fail;
+  if (!lu->pos || !lu->lstart || !lu->ustart || !lu->li || !lu->lk || !lu->uj) goto fail;
   int c = 0;
   for (int i = 0; i < n; i++)
     for (int j = 0; j < n; j++)
@@ -95,7 +97,10 @@ int exh_lu_plan(exh_lu* lu, int n, const unsigned char* pattern) {
   for (int k = 0; k < n; k++) {
     lu->lstart[k] = nl;
     for (int i = k + 1; i < n; i++)
-      if (p[i * n + k]) lu->li[nl++] = i;
+      if (p[i * n + k]) {
+        lu->lk[nl] = k;
+        lu->li[nl++] = i;
+      }
     lu->ustart[k] = nu;
     for (int j = k + 1; j < n; j++)
       if (p[k * n + j]) lu->uj[nu++] = j;
@@ -163,12 +168,11 @@ void exh_lu_solve(const exh_lu* lu, const double* v, double* x, double* z) {
   const double* lv = v;
   const double* uv = v + lu->lstart[n];
   const double* idg = uv + lu->ustart[n];
+  const int* lk = lu->lk;
+  const int nl = lu->lstart[n];
   for (int k = 0; k < n; k++) z[k] = x[perm[k]];
-  for (int k = 0; k < n; k++) {
-    const double zk = z[k];
-    if (zk == 0.0) continue;
-    for (int t = lu->lstart[k]; t < lu->lstart[k + 1]; t++) z[li[t]] -= lv[t] * zk;
-  }
+  /* L entries in pivot order: z[lk[t]] is final when entry t reads it */
+  for (int t = 0; t < nl; t++) z[li[t]] -= lv[t] * z[lk[t]];
   for (int k = n - 1; k >= 0; k--) {
     double s = z[k];
     for (int t = lu->ustart[k]; t < lu->ustart[k + 1]; t++) s -= uv[t] * z[uj[t]];

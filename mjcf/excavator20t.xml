@@ -80,11 +80,13 @@
 <mujoco model="excavator20t">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- 1 ms, implicitfast (Euler works too): the excahyd plugin refuses RK4. The machine and the
-       ground are one constraint island and only two bodies collide (with the plane), so island
-       discovery and the collision mid-phase are switched off: they find nothing here and cost
-       about 10 % of MuJoCo's share of the step. (A scene this model is attached into keeps its
-       own options.) -->
+  <!-- 1 ms, implicitfast (Euler gives bit-identical results here, the only velocity-dependent
+       forces being joint damping, and is 2 % cheaper, but attaching an Euler model into an
+       implicitfast scene warns of the conflict); the excahyd plugin refuses RK4.
+       The machine and the ground are one constraint island and only two bodies collide (with
+       the plane), so island discovery and the collision mid-phase are switched off: they find
+       nothing here and cost about 10 % of MuJoCo's share of the step. (A scene this model is
+       attached into keeps its own options.) -->
   <option timestep="0.001" integrator="implicitfast">
     <flag island="disable" midphase="disable"/>
   </option>
