@@ -993,12 +993,23 @@ static void cylinder_init(const exh_model* m, const exh_elem* e, double* u, doub
   u[e->u0 + 1] = 0.0;
 }
 /* friction (Simscape Cylinder Friction form) */
-static double cyl_friction(const exh_elem* e, double pA, double pB, double v) {
+/* friction (Simscape Cylinder Friction form); mm: [v, breakaway factor, tanh(v/vth)], the
+ * velocity terms, recomputed only when v changes (the velocity is an input, constant over a
+ * step, and evaluations come many a step) */
+static double cyl_friction_m(const exh_elem* e, double pA, double pB, double v, double* mm) {
+  if (mm[0] != v) { /* NaN: empty */
+    mm[0] = v;
+    mm[1] = 1.0 + (e->par[CY_KBRK] - 1.0) * exp(-fabs(v) / e->par[CY_VBRK]);
+    mm[2] = tanh(v / e->par[CY_VTH]);
+  }
   double pc = pA + pB;
   if (pc < 0) pc = 0;
   double fc = e->par[CY_FPRE] + e->par[CY_FC] * pc;
-  double brk = 1.0 + (e->par[CY_KBRK] - 1.0) * exp(-fabs(v) / e->par[CY_VBRK]);
-  return fc * brk * tanh(v / e->par[CY_VTH]) + e->par[CY_VISC] * v;
+  return fc * mm[1] * mm[2] + e->par[CY_VISC] * v;
+}
+static double cyl_friction(const exh_elem* e, double pA, double pB, double v) {
+  double mm[3] = {NAN, 0, 0};
+  return cyl_friction_m(e, pA, pB, v, mm);
 }
 static double cyl_stop(const exh_elem* e, double x, double v) {
   double k = e->par[CY_KSTOP], cs = e->par[CY_CSTOP], L = e->par[CY_STROKE];
@@ -1029,7 +1040,7 @@ static void cylinder_eval(const exh_elem* e, exh_ctx* c) {
   exh_jflow(c, a, b, exh_py(c, a), kl);
   exh_jflow(c, a, b, exh_py(c, b), -kl);
   double fh = pA * AA - pB * AB;
-  double ff = cyl_friction(e, pA, pB, v);
+  double ff = cyl_friction_m(e, pA, pB, v, c->memo + 3 * (e - c->m->elem));
   acc(c, e, 0, fh * v);
   acc(c, e, 1, (pA - pB) * ql);
   acc(c, e, 2, ff * v);

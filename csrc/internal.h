@@ -304,6 +304,8 @@ struct exh_work_ {
   double* dvol;    /* its rate, m^3/s [nnode] */
   double* J;       /* dense n*n Jacobian, then iteration matrix and its LU [n*n] */
   double* lu;      /* the LU factors packed for the solve (exh_lu_pack) [lu.nnz] */
+  double* memo;    /* per element, 3 values an eval caches from its inputs (NaN: empty); a
+                      pure function of the inputs, so results never depend on it [3 nelem] */
   double* f;       /* rates of y [n] */
   double* yn;      /* y at the start of the substep [n] */
   double* yg;      /* y at the TR stage [n] */
@@ -341,6 +343,7 @@ struct exh_ctx_ {
   int pattern;        /* 1: record structure only (write 1 into J) */
   double* arate;      /* accumulator rates or NULL */
   double* sig;        /* signals or NULL */
+  double* memo;       /* the work's per-element cache (exh_work.memo) */
 };
 
 /* Jacobian helpers: column `col` is an index into y or -1 (no state). */

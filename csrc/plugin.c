@@ -388,12 +388,18 @@ static void compute_cb(const mjModel* m, mjData* d, int instance, int capability
   const exh_model* em = pd->sm->model;
   double* st = d->plugin_state + m->plugin_stateadr[instance];
   if (capability_bit & mjPLUGIN_ACTUATOR) {
+    /* node pressures once for all actuators (exh_actuator_output fills them per call) */
+    const double* y = st + em->off_y;
+    double* pn = pd->work->pn;
+    for (int i = 0; i < em->nnode; i++)
+      pn[i] = em->node[i].yi >= 0 ? y[em->node[i].yi] : em->node[i].ptank;
     for (int k = 0; k < pd->nbind; k++) {
       int out = m->actuator_outadr[pd->act[k]];
       /* forces see the current motion (advance overwrites both inputs) */
       exh_set_input(em, st, pd->in_x[k], d->actuator_length[out] - pd->lmin[k]);
       exh_set_input(em, st, pd->in_v[k], d->actuator_velocity[out]);
-      d->actuator_force[out] = exh_actuator_output(em, pd->work, st, pd->elem[k]);
+      d->actuator_force[out] =
+          exh_actuator_force(&em->elem[pd->elem[k]], pn, st + em->off_u, st + em->off_d);
     }
   }
   if ((capability_bit & mjPLUGIN_SENSOR) && pd->sensor >= 0)

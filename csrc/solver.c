@@ -36,7 +36,7 @@ exh_work* exh_work_new(const exh_model* m) {
   int nz = m->lu.nnz > 0 ? m->lu.nnz : 1; /* 0 while the model is being built */
   size_t total = (size_t)4 * (size_t)nn + (size_t)n * (size_t)n + (size_t)nz +
                  (size_t)8 * (size_t)n + (size_t)4 * (size_t)na +
-                 (size_t)(m->nsignal > 0 ? m->nsignal : 1);
+                 (size_t)(m->nsignal > 0 ? m->nsignal : 1) + (size_t)3 * (size_t)m->nelem;
   double* p = (double*)calloc(total, sizeof(double));
   if (!p) {
     free(w);
@@ -48,6 +48,8 @@ exh_work* exh_work_new(const exh_model* m) {
   w->dvol = p; p += nn;
   w->J = p; p += (size_t)n * (size_t)n;
   w->lu = p; p += nz;
+  w->memo = p; p += (size_t)3 * (size_t)m->nelem;
+  for (int i = 0; i < 3 * m->nelem; i++) w->memo[i] = NAN;
   w->f = p; p += n;
   w->yn = p; p += n;
   w->yg = p; p += n;
@@ -97,6 +99,7 @@ void exh_eval(const exh_model* m, exh_work* w, const double* u, const double* y,
   c.pattern = pattern;
   c.arate = arate;
   c.sig = sig;
+  c.memo = w->memo;
   for (int i = 0; i < m->neval; i++) {
     const exh_elem* e = m->evals[i];
     e->type->eval(e, &c);
