@@ -126,9 +126,13 @@
           <geom type="capsule" contype="0" conaffinity="1" condim="3" friction="0.8"
                 priority="1" solref="0.01 1" solimp="0.9 0.95 0.001"/>
         </default>
-        <!-- bucket on the ground: steel on soil, friction 0.6 [E] -->
+        <!-- bucket on the ground: steel on soil, friction 0.6 [E]. The shell boxes are drawn as
+             they are (group 2, the yellow material; rgba back at MuJoCo's default so that the
+             material's colour shows), not doubled by visual copies: each geom costs MuJoCo's
+             kinematics and broad phase in every step. -->
         <default class="bucket_collision">
-          <geom type="box" contype="2" conaffinity="1" condim="3" friction="0.6"/>
+          <geom type="box" contype="2" conaffinity="1" condim="3" friction="0.6" group="2"
+                material="yellow" rgba="0.5 0.5 0.5 1"/>
         </default>
       </default>
       <!-- cylinders drawn as their pin-to-pin tendons -->
@@ -329,16 +333,6 @@
                     size="0.5 0.015 0.25"/>
               <geom name="bucket_side_right" class="bucket_collision" pos="0.65 -0.535 0.37"
                     size="0.5 0.015 0.25"/>
-              <geom name="bucket_back_visual" class="visual" type="box" pos="0.225 0 0.400"
-                    size="0.330 0.55 0.015" euler="0 -1.0122 0"/>
-              <geom name="bucket_bottom_visual" class="visual" type="box" pos="0.750 0 0.690"
-                    size="0.350 0.55 0.015" euler="0 -0.0286 0"/>
-              <geom name="bucket_floor_visual" class="visual" type="box" pos="1.300 0 0.350"
-                    size="0.403 0.55 0.015" euler="0 1.0517 0"/>
-              <geom name="bucket_side_left_visual" class="visual" type="box" pos="0.65 0.535 0.37"
-                    size="0.5 0.015 0.25"/>
-              <geom name="bucket_side_right_visual" class="visual" type="box"
-                    pos="0.65 -0.535 0.37" size="0.5 0.015 0.25"/>
               <geom name="teeth_visual" class="visual" type="capsule"
                     fromto="1.5 -0.55 0 1.5 0.55 0" size="0.03" material="steel"/>
               <site name="bucket_tip" pos="1.50 0 0"/>
