@@ -247,6 +247,9 @@ typedef struct {
   int* loff;       /* dense offset of each L entry (row perm[li], column perm[k]) */
   int* uoff;       /* dense offset of each U entry (row perm[k], column perm[uj]) */
   int* doff;       /* dense offset of each pivot [n] */
+  int* xstart;     /* per L entry t: [xstart[t], xstart[t+1]) its eliminations [nl+1] */
+  int* xtgt;       /* dense offset updated by an elimination, a[xtgt] -= l a[xsrc] */
+  int* xsrc;       /* dense offset of the U entry it uses */
 } exh_lu;
 
 struct exh_model_ {
@@ -256,6 +259,10 @@ struct exh_model_ {
   exh_elem* elem;
   exh_node* node;
   int* node_yi;               /* node_yi[n] = node[n].yi, compact for the hot path */
+  double* node_ptank;         /* node[n].ptank, compact (the eval's node loops) [nnode] */
+  double* node_vfix;          /* node[n].vfix [nnode] */
+  double* node_vmin;          /* node[n].vmin [nnode] */
+  double* node_cwall;         /* node[n].cwall [nnode] */
   int neval;                  /* elements that have an eval function */
   const exh_elem** evals;     /* them, in netlist order [neval] (the hot loop skips the rest) */
   char** input_name; const char** input_unit;

@@ -99,6 +99,7 @@ static void free_model(exh_model* m) {
   free(m->elem);
   free(m->node);
   free(m->node_yi);
+  free(m->node_ptank);
   free((void*)m->evals);
   free(m->yscale);
   free(m->jr_start);
@@ -443,6 +444,17 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
   m->node_yi = (int*)malloc(sizeof(int) * (size_t)(m->nnode > 0 ? m->nnode : 1));
   if (!m->node_yi) goto oom;
   for (int n = 0; n < m->nnode; n++) m->node_yi[n] = m->node[n].yi;
+  m->node_ptank = (double*)malloc(sizeof(double) * 4 * (size_t)(m->nnode > 0 ? m->nnode : 1));
+  if (!m->node_ptank) goto oom;
+  m->node_vfix = m->node_ptank + m->nnode;
+  m->node_vmin = m->node_vfix + m->nnode;
+  m->node_cwall = m->node_vmin + m->nnode;
+  for (int n = 0; n < m->nnode; n++) {
+    m->node_ptank[n] = m->node[n].ptank;
+    m->node_vfix[n] = m->node[n].vfix;
+    m->node_vmin[n] = m->node[n].vmin;
+    m->node_cwall[n] = m->node[n].cwall;
+  }
   m->evals = (const exh_elem**)malloc(sizeof(exh_elem*) * (size_t)(m->nelem > 0 ? m->nelem : 1));
   if (!m->evals) goto oom;
   m->neval = 0;

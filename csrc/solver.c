@@ -75,13 +75,11 @@ void exh_eval(const exh_model* m, exh_work* w, const double* u, const double* y,
               const double* acc, const double* ds, double s, double* f, double* J, int pattern,
               double* arate, double* sig) {
   const int nn = m->nnode;
-  for (int i = 0; i < nn; i++) {
-    const exh_node* nd = &m->node[i];
-    w->pn[i] = nd->yi >= 0 ? y[nd->yi] : nd->ptank;
-    w->q[i] = 0.0;
-    w->vol[i] = nd->vfix;
-    w->dvol[i] = 0.0;
-  }
+  const int* yi = m->node_yi;
+  for (int i = 0; i < nn; i++) w->pn[i] = yi[i] >= 0 ? y[yi[i]] : m->node_ptank[i];
+  memset(w->q, 0, sizeof(double) * (size_t)nn);
+  memset(w->dvol, 0, sizeof(double) * (size_t)nn);
+  memcpy(w->vol, m->node_vfix, sizeof(double) * (size_t)nn);
   exh_ctx c;
   c.m = m;
   c.u = u;
@@ -108,30 +106,30 @@ void exh_eval(const exh_model* m, exh_work* w, const double* u, const double* y,
   const exh_fluid* fl = &m->fluid;
   const int n = m->ny;
   for (int i = 0; i < nn; i++) {
-    const exh_node* nd = &m->node[i];
     double p = w->pn[i];
     double net = w->q[i] - w->dvol[i];
     double V = w->vol[i];
-    if (V < nd->vmin) V = nd->vmin;
-    if (arate) {
-      arate[nd->a0] = w->q[i];
-      arate[nd->a0 + 1] = p * net;
+    if (V < m->node_vmin[i]) V = m->node_vmin[i];
+    if (arate) { /* node i's accumulators are 2 i, 2 i + 1 (model.c) */
+      arate[2 * i] = w->q[i];
+      arate[2 * i + 1] = p * net;
     }
     if (sig) {
+      const exh_node* nd = &m->node[i];
       sig[nd->s0] = p;
       sig[nd->s0 + 1] = nd->yi >= 0 ? V : 0.0;
       sig[nd->s0 + 2] = acc ? acc[nd->a0] : 0.0;
       sig[nd->s0 + 3] = acc ? acc[nd->a0 + 1] : 0.0;
     }
-    if (nd->yi < 0) continue;
-    const int r = nd->yi;
+    const int r = yi[i];
+    if (r < 0) continue;
     double db;
     double beta = exh_fluid_beta_fast(fl, p, &db);
-    double C = V / beta + nd->cwall;
-    double dC = -V * db / (beta * beta);
-    double ic = 1.0 / C;
+    /* 1/C = 1/(V/E + C_wall) = E/(V + C_wall E): one division */
+    double ic = beta / (V + m->node_cwall[i] * beta);
     f[r] = net * ic;
     if (J && !pattern) {
+      double dC = -V * db / (beta * beta);
       for (int t = m->jr_start[r]; t < m->jr_start[r + 1]; t++) J[r * n + m->jr_col[t]] *= ic;
       J[r * n + r] -= net * ic * ic * dC;
     }

@@ -29,6 +29,9 @@ void exh_lu_free(exh_lu* lu) {
   free(lu->loff);
   free(lu->uoff);
   free(lu->doff);
+  free(lu->xstart);
+  free(lu->xtgt);
+  free(lu->xsrc);
   memset(lu, 0, sizeof *lu);
 }
 
@@ -118,6 +121,26 @@ int exh_lu_plan(exh_lu* lu, int n, const unsigned char* pattern) {
     for (int t = lu->ustart[k]; t < lu->ustart[k + 1]; t++)
       lu->uoff[t] = lu->perm[k] * n + lu->perm[lu->uj[t]];
   }
+  /* the eliminations as one list: L entry t (row li, pivot k) updates row li at every
+   * column of pivot k's U entries */
+  int nx = 0;
+  for (int k = 0; k < n; k++)
+    nx += (lu->lstart[k + 1] - lu->lstart[k]) * (lu->ustart[k + 1] - lu->ustart[k]);
+  lu->xstart = (int*)malloc(sizeof(int) * (size_t)(nl + 1));
+  lu->xtgt = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
+  lu->xsrc = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
+  if (!lu->xstart || !lu->xtgt || !lu->xsrc) goto fail;
+  nx = 0;
+  for (int k = 0; k < n; k++)
+    for (int t = lu->lstart[k]; t < lu->lstart[k + 1]; t++) {
+      lu->xstart[t] = nx;
+      for (int s = lu->ustart[k]; s < lu->ustart[k + 1]; s++) {
+        lu->xtgt[nx] = lu->perm[lu->li[t]] * n + lu->perm[lu->uj[s]];
+        lu->xsrc[nx] = lu->uoff[s];
+        nx++;
+      }
+    }
+  lu->xstart[nl] = nx;
   free(g);
   free(done);
   free(p);
@@ -134,20 +157,15 @@ fail:
 
 int exh_lu_factor(const exh_lu* lu, double* a) {
   const int n = lu->n;
-  const int* perm = lu->perm;
+  const int *xstart = lu->xstart, *xtgt = lu->xtgt, *xsrc = lu->xsrc, *loff = lu->loff;
   for (int k = 0; k < n; k++) {
-    const int rk = perm[k] * n;
-    const double piv = a[rk + perm[k]];
+    const double piv = a[lu->doff[k]];
     if (!(fabs(piv) > 1e-300) || !isfinite(piv)) return -1;
     const double ipiv = 1.0 / piv;
     for (int t = lu->lstart[k]; t < lu->lstart[k + 1]; t++) {
-      const int ri = perm[lu->li[t]] * n;
-      const double l = (a[ri + perm[k]] *= ipiv);
+      const double l = (a[loff[t]] *= ipiv);
       if (l == 0.0) continue;
-      for (int s = lu->ustart[k]; s < lu->ustart[k + 1]; s++) {
-        const int cj = perm[lu->uj[s]];
-        a[ri + cj] -= l * a[rk + cj];
-      }
+      for (int x = xstart[t]; x < xstart[t + 1]; x++) a[xtgt[x]] -= l * a[xsrc[x]];
     }
   }
   return 0;
