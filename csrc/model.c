@@ -588,7 +588,10 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
     free(pat);
     exh_work_free(w);
     if (rc != 0) goto oom;
-    /* the factored iteration matrix is kept in the state (reused across steps) */
+    /* the last step (stage-1 predictor) and the factored iteration matrix are kept in the
+     * state (reused across steps) */
+    m->off_hist = m->nstate;
+    m->nstate += 2 + 2 * m->ny;
     m->off_jac = m->nstate;
     m->nstate += 2 + m->lu.nnz;
   }

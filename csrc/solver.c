@@ -35,7 +35,7 @@ exh_work* exh_work_new(const exh_model* m) {
   w->n = n;
   int nz = m->lu.nnz > 0 ? m->lu.nnz : 1; /* 0 while the model is being built */
   size_t total = (size_t)4 * (size_t)nn + (size_t)n * (size_t)n + (size_t)nz +
-                 (size_t)8 * (size_t)n + (size_t)4 * (size_t)na +
+                 (size_t)9 * (size_t)n + (size_t)4 * (size_t)na +
                  (size_t)(m->nsignal > 0 ? m->nsignal : 1) + (size_t)3 * (size_t)m->nelem;
   double* p = (double*)calloc(total, sizeof(double));
   if (!p) {
@@ -58,6 +58,7 @@ exh_work* exh_work_new(const exh_model* m) {
   w->dyp = p; p += n;
   w->tmp = p; p += n;
   w->ystart = p; p += n;
+  w->dlast = p; p += n;
   w->an = p; p += na;
   w->astart = p; p += na;
   w->gg = p; p += na;
@@ -254,17 +255,29 @@ static int substep(const exh_model* m, exh_work* w, const double* u, double* y, 
   const double gh = GAMMA * hs;
   memcpy(w->yn, y, sizeof(double) * (size_t)n);
   memcpy(w->an, a, sizeof(double) * (size_t)na);
+  /* stage 1's starting guess: y_n, or, in the step's first substep when the state continues
+   * the last step, y_n moved on at the last step's rate to stage 1's time,
+   * y_n + gamma hs (y_n - y_{n-1})/h (a pressure that this would take below absolute vacuum
+   * keeps y_n). Newton then needs a third iteration less often; the solution is the same.
+   * Later substeps of a split step do not start on that trajectory: no predictor there. */
+  memcpy(w->yg, y, sizeof(double) * (size_t)n);
+  if (w->pred && s0 == 0.0) {
+    const double c1 = GAMMA * hs / w->h;
+    for (int i = 0; i < n; i++) w->yg[i] += c1 * w->dlast[i];
+    for (int i = 0; i < m->npress; i++)
+      if (w->yg[i] < -m->fluid.patm) w->yg[i] = y[i];
+  }
   /* iteration matrix: the one kept from an earlier step when it was formed for this
    * gamma h (Newton refreshes it when it contracts slowly), else from the Jacobian at
-   * y_n, taken at stage 1's time so that its f is stage 1's first Newton residual */
+   * stage 1's starting guess, taken at stage 1's time so that its f is stage 1's first
+   * Newton residual */
   int have_f = 0;
   if (!load_kept(m, w, gh)) {
-    if (factor_at(m, w, u, y, s0 + gh, gh, w->gg) != 0) return -1;
+    if (factor_at(m, w, u, w->yg, s0 + gh, gh, w->gg) != 0) return -1;
     have_f = 1;
   }
   /* stage 1: Y1 - gamma h f(Y1) = y_n */
   memcpy(w->rhs, y, sizeof(double) * (size_t)n);
-  memcpy(w->yg, y, sizeof(double) * (size_t)n);
   int rc = newton(m, w, u, w->yg, s0 + gh, gh, w->gg, have_f);
   if (rc == 0) {
     /* stage 2: Y2 - gamma h f(Y2) = y_n + (1 - gamma)/gamma (Y1 - y_n) */
@@ -336,6 +349,14 @@ int exh_step(const exh_model* m, exh_work* w, double* state, double h) {
   w->be = 0;
   w->jst = state + m->off_jac;
   w->ds = state + m->off_d;
+  /* the predictor only when this step continues the last one: same h, and y as that step
+   * left it (not reset, equilibrated or set since) */
+  double* hist = state + m->off_hist;
+  w->h = h;
+  w->pred = hist[0] == 1.0 && hist[1] == h &&
+            memcmp(hist + 2 + m->ny, y, sizeof(double) * (size_t)m->ny) == 0;
+  if (w->pred)
+    for (int i = 0; i < m->ny; i++) w->dlast[i] = y[i] - hist[2 + i];
   int rc = 0;
   const int ns = m->substeps;
   const double hs = h / ns;
@@ -364,6 +385,11 @@ int exh_step(const exh_model* m, exh_work* w, double* state, double h) {
    * iteration per stage; otherwise the next step starts from a fresh Jacobian */
   if (w->iters > 2 * w->subs) w->jst[0] = 0.0;
   w->jst = NULL;
+  w->pred = 0;
+  hist[0] = rc >= 0 ? 1.0 : 0.0;
+  hist[1] = h;
+  memcpy(hist + 2, w->ystart, sizeof(double) * (size_t)m->ny);
+  memcpy(hist + 2 + m->ny, y, sizeof(double) * (size_t)m->ny);
   st[EXH_ST_ITER] = w->iters;
   st[EXH_ST_SUB] = w->subs;
   st[EXH_ST_BE] = w->be;
