@@ -231,6 +231,7 @@ EXH_API int exh_set_pressure(const exh_model* m, double* state, int node, double
       p < -m->fluid.patm)
     return -1;
   state[m->off_y + m->node[node].yi] = p;
+  state[m->off_hist] = 0.0; /* the next step does not continue the last one */
   return 0;
 }
 

@@ -99,7 +99,8 @@ EXH_API void exh_state_init(const exh_model* m, double* state);
  * is unchanged. */
 EXH_API int exh_set_input(const exh_model* m, double* state, int i, double value);
 EXH_API double exh_get_input(const exh_model* m, const double* state, int i);
-/* Set the pressure of node i (not a tank) in the state, Pa. -1 if refused. */
+/* Set the pressure of node i (not a tank) in the state, Pa. -1 if refused. The next step
+ * then starts Newton from the state itself, not from the last step's trend. */
 EXH_API int exh_set_pressure(const exh_model* m, double* state, int node, double p);
 
 /* ---- stepping ---------------------------------------------------------- */

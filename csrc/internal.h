@@ -280,8 +280,8 @@ struct exh_model_ {
   /* offsets in the state array */
   int nd;                     /* discrete states */
   int off_u, off_y, off_a, off_d, off_stat;
-  int off_hist;               /* the last step, for the stage-1 predictor: [valid, h, y at its
-                                 start (ny), y at its end (ny)] */
+  int off_hist;               /* the last step, for the stage-1 predictor: [valid, h, its change
+                                 of y (ny)]; exh_set_pressure clears valid */
   int off_jac;                /* iteration matrix kept between steps: [valid, gamma*h, packed LU (lu.nnz)] */
   exh_lu lu;
   char* netlist;              /* normalised text */
@@ -329,8 +329,8 @@ struct exh_work_ {
   double* g1;      /* accumulator rates at stage 2 [nacc] */
   double* jst;     /* the state's iteration-matrix segment during a step, or NULL */
   const double* ds;/* the state's discrete states during a step */
-  double* dlast;   /* y's change over the last step, when the state continues it [n] */
-  int pred;        /* 1: dlast holds it for this step (stage 1 starts from its extrapolation) */
+  const double* dlast; /* y's change over the last step (in the state) during a step */
+  int pred;        /* 1: use dlast for this step (stage 1 starts from its extrapolation) */
   double h;        /* the step's length, s */
   int iters;       /* Newton iterations in the current step */
   int subs;        /* substeps taken in the current step */

@@ -591,7 +591,7 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
     /* the last step (stage-1 predictor) and the factored iteration matrix are kept in the
      * state (reused across steps) */
     m->off_hist = m->nstate;
-    m->nstate += 2 + 2 * m->ny;
+    m->nstate += 2 + m->ny;
     m->off_jac = m->nstate;
     m->nstate += 2 + m->lu.nnz;
   }

@@ -35,7 +35,7 @@ exh_work* exh_work_new(const exh_model* m) {
   w->n = n;
   int nz = m->lu.nnz > 0 ? m->lu.nnz : 1; /* 0 while the model is being built */
   size_t total = (size_t)4 * (size_t)nn + (size_t)n * (size_t)n + (size_t)nz +
-                 (size_t)9 * (size_t)n + (size_t)4 * (size_t)na +
+                 (size_t)8 * (size_t)n + (size_t)4 * (size_t)na +
                  (size_t)(m->nsignal > 0 ? m->nsignal : 1) + (size_t)3 * (size_t)m->nelem;
   double* p = (double*)calloc(total, sizeof(double));
   if (!p) {
@@ -58,7 +58,6 @@ exh_work* exh_work_new(const exh_model* m) {
   w->dyp = p; p += n;
   w->tmp = p; p += n;
   w->ystart = p; p += n;
-  w->dlast = p; p += n;
   w->an = p; p += na;
   w->astart = p; p += na;
   w->gg = p; p += na;
@@ -349,14 +348,12 @@ int exh_step(const exh_model* m, exh_work* w, double* state, double h) {
   w->be = 0;
   w->jst = state + m->off_jac;
   w->ds = state + m->off_d;
-  /* the predictor only when this step continues the last one: same h, and y as that step
-   * left it (not reset, equilibrated or set since) */
+  /* the predictor only when this step continues the last one with the same h (a reset
+   * or exh_set_pressure clears the flag) */
   double* hist = state + m->off_hist;
   w->h = h;
-  w->pred = hist[0] == 1.0 && hist[1] == h &&
-            memcmp(hist + 2 + m->ny, y, sizeof(double) * (size_t)m->ny) == 0;
-  if (w->pred)
-    for (int i = 0; i < m->ny; i++) w->dlast[i] = y[i] - hist[2 + i];
+  w->pred = hist[0] == 1.0 && hist[1] == h;
+  w->dlast = hist + 2;
   int rc = 0;
   const int ns = m->substeps;
   const double hs = h / ns;
@@ -388,8 +385,7 @@ int exh_step(const exh_model* m, exh_work* w, double* state, double h) {
   w->pred = 0;
   hist[0] = rc >= 0 ? 1.0 : 0.0;
   hist[1] = h;
-  memcpy(hist + 2, w->ystart, sizeof(double) * (size_t)m->ny);
-  memcpy(hist + 2 + m->ny, y, sizeof(double) * (size_t)m->ny);
+  for (int i = 0; i < m->ny; i++) hist[2 + i] = y[i] - w->ystart[i];
   st[EXH_ST_ITER] = w->iters;
   st[EXH_ST_SUB] = w->subs;
   st[EXH_ST_BE] = w->be;
