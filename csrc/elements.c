@@ -220,8 +220,8 @@ static double spool_eval(const exh_elem* e, exh_ctx* c, int order, double stroke
 }
 /* Area of a metering edge for opening travel s (m, positive opens): the
  * linear law with overlap h0 (positive = overlapped) up to the full stroke,
- * or the table when given, plus a leakage area. */
-static double edge_area(const exh_elem* e, int kmax, int kh0, int ktab, double stroke, double s,
+ * or the table when given, plus a leakage area. irange = 1/(stroke - h0), from setup. */
+static double edge_area(const exh_elem* e, int kmax, int kh0, int ktab, double irange, double s,
                         double leak, double* dads) {
   double a, d;
   if (e->tab[ktab].n > 0) {
@@ -229,9 +229,9 @@ static double edge_area(const exh_elem* e, int kmax, int kh0, int ktab, double s
     if (a < 0) { a = 0; d = 0; }
   } else {
     double h0 = e->par[kh0];
-    double r = clip01((s - h0) / (stroke - h0), &d);
+    double r = clip01((s - h0) * irange, &d);
     a = e->par[kmax] * r;
-    d *= e->par[kmax] / (stroke - h0);
+    d *= e->par[kmax] * irange;
   }
   *dads = d;
   return a + leak;
@@ -268,6 +268,7 @@ static int varorifice_setup(exh_build* b, exh_elem* e, char* err, int n) {
   if (e->tab[VO_TAB].n == 0 && !(e->par[VO_H0] < e->par[VO_STROKE]))
     return exh_elem_error(e, "h0", err, n, "overlap %g m must be below the stroke %g m",
                           e->par[VO_H0], e->par[VO_STROKE]);
+  e->aux[0] = 1.0 / (e->par[VO_STROKE] - e->par[VO_H0]); /* edge_area's 1/(stroke - h0) */
   exh_claim(b, e, spool_order(e, VO_TAU, VO_WN), 1);
   return 0;
 }
@@ -276,7 +277,7 @@ static void varorifice_eval(const exh_elem* e, exh_ctx* c) {
   double stroke = e->par[VO_STROKE];
   double z = spool_eval(e, c, order, stroke, VO_TAU, VO_WN, VO_ZETA, &col);
   double dads;
-  double A = edge_area(e, VO_AMAX, VO_H0, VO_TAB, stroke, z, e->par[VO_LEAK], &dads);
+  double A = edge_area(e, VO_AMAX, VO_H0, VO_TAB, e->aux[0], z, e->par[VO_LEAK], &dads);
   int k[3] = {col, -1, -1};
   double dA[3] = {dads, 0, 0};
   int a = e->node[VO_IN], b = e->node[VO_OUT];
@@ -357,6 +358,11 @@ static int section_setup(exh_build* b, exh_elem* e, char* err, int n) {
       return exh_elem_error(e, section_par[edges[i][1]].name, err, n,
                             "overlap %g m must be below the stroke %g m", e->par[edges[i][1]],
                             e->par[SE_STROKE]);
+  /* reciprocals for the evaluation: aux[0..3] 1/(stroke - h0) of the edges PA, PB, AT, BT,
+   * aux[4] 1/chk_prange, aux[5] 1/close_CD */
+  for (int i = 0; i < 4; i++) e->aux[i] = 1.0 / (e->par[SE_STROKE] - e->par[edges[i][1]]);
+  e->aux[4] = 1.0 / e->par[SE_CHK_PR];
+  e->aux[5] = 1.0 / e->par[SE_CLOSE_CD];
   exh_claim(b, e, spool_order(e, SE_TAU, SE_WN), 1);
   return 0;
 }
@@ -388,11 +394,11 @@ static void section_eval(const exh_elem* e, exh_ctx* c) {
   double qpa, qpb;
   {
     double dpa;
-    double a1 = edge_area(e, SE_AMAX_PA, SE_H0_PA, SE_TAB_PA, stroke, z, leak, &dpa);
+    double a1 = edge_area(e, SE_AMAX_PA, SE_H0_PA, SE_TAB_PA, e->aux[0], z, leak, &dpa);
     double dr;
-    double r = exh_sramp((c->pn[nP] - c->pn[nA] - e->par[SE_CHK_PC]) / e->par[SE_CHK_PR], 0.1, &dr);
+    double r = exh_sramp((c->pn[nP] - c->pn[nA] - e->par[SE_CHK_PC]) * e->aux[4], 0.1, &dr);
     double a2 = e->par[SE_CHK_AMAX] * r;
-    double da2 = e->par[SE_CHK_AMAX] * dr / e->par[SE_CHK_PR];
+    double da2 = e->par[SE_CHK_AMAX] * dr * e->aux[4];
     double d1, d2;
     double A = series_area(a1, a2, &d1, &d2, c->J != NULL);
     int k[3] = {col, exh_py(c, nP), exh_py(c, nA)};
@@ -402,11 +408,11 @@ static void section_eval(const exh_elem* e, exh_ctx* c) {
   }
   {
     double dpb;
-    double a1 = edge_area(e, SE_AMAX_PB, SE_H0_PB, SE_TAB_PB, stroke, -z, leak, &dpb);
+    double a1 = edge_area(e, SE_AMAX_PB, SE_H0_PB, SE_TAB_PB, e->aux[1], -z, leak, &dpb);
     double dr;
-    double r = exh_sramp((c->pn[nP] - c->pn[nB] - e->par[SE_CHK_PC]) / e->par[SE_CHK_PR], 0.1, &dr);
+    double r = exh_sramp((c->pn[nP] - c->pn[nB] - e->par[SE_CHK_PC]) * e->aux[4], 0.1, &dr);
     double a2 = e->par[SE_CHK_AMAX] * r;
-    double da2 = e->par[SE_CHK_AMAX] * dr / e->par[SE_CHK_PR];
+    double da2 = e->par[SE_CHK_AMAX] * dr * e->aux[4];
     double d1, d2;
     double A = series_area(a1, a2, &d1, &d2, c->J != NULL);
     int k[3] = {col, exh_py(c, nP), exh_py(c, nB)};
@@ -417,14 +423,14 @@ static void section_eval(const exh_elem* e, exh_ctx* c) {
   /* A->T opens for negative travel, B->T for positive */
   double qat, qbt;
   {
-    double A = edge_area(e, SE_AMAX_AT, SE_H0_AT, SE_TAB_AT, stroke, -z, leak, &d);
+    double A = edge_area(e, SE_AMAX_AT, SE_H0_AT, SE_TAB_AT, e->aux[2], -z, leak, &d);
     int k[3] = {col, -1, -1};
     double dA[3] = {-d, 0, 0};
     qat = path(c, nA, nT, cd, A, k, dA);
     loss += (c->pn[nA] - c->pn[nT]) * qat;
   }
   {
-    double A = edge_area(e, SE_AMAX_BT, SE_H0_BT, SE_TAB_BT, stroke, z, leak, &d);
+    double A = edge_area(e, SE_AMAX_BT, SE_H0_BT, SE_TAB_BT, e->aux[3], z, leak, &d);
     int k[3] = {col, -1, -1};
     double dA[3] = {d, 0, 0};
     qbt = path(c, nB, nT, cd, A, k, dA);
@@ -438,9 +444,9 @@ static void section_eval(const exh_elem* e, exh_ctx* c) {
       A = exh_table_eval(&e->tab[SE_TAB_CD], s, &d);
       if (A < 0) { A = 0; d = 0; }
     } else {
-      double r = clip01(s / e->par[SE_CLOSE_CD], &d);
+      double r = clip01(s * e->aux[5], &d);
       A = e->par[SE_AMAX_CD] * (1.0 - r);
-      d *= -e->par[SE_AMAX_CD] / e->par[SE_CLOSE_CD];
+      d *= -e->par[SE_AMAX_CD] * e->aux[5];
     }
     int k[3] = {col, -1, -1};
     double dA[3] = {d * sgn, 0, 0};
@@ -484,22 +490,23 @@ static const exh_param_def check_par[] = {
 };
 static const exh_signal_def check_sig[] = {
     {"Q", "m^3/s", "flow in -> out"}, {"dp", "Pa", "p_in - p_out"}, {"E", "J", "energy dissipated"}};
-/* area of a pressure-opened valve: amax*sramp((dp - pc)/pr) + leak */
-static double popen(double dp, double pc, double pr, double amax, double leak, double w,
+/* area of a pressure-opened valve: amax*sramp((dp - pc)/pr) + leak; ipr = 1/pr */
+static double popen(double dp, double pc, double ipr, double amax, double leak, double w,
                     double* dadp) {
   double dr;
-  double r = exh_sramp((dp - pc) / pr, w, &dr);
-  *dadp = amax * dr / pr;
+  double r = exh_sramp((dp - pc) * ipr, w, &dr);
+  *dadp = amax * dr * ipr;
   return amax * r + leak;
 }
 static int check_setup(exh_build* b, exh_elem* e, char* err, int n) {
+  e->aux[0] = 1.0 / e->par[CK_PRANGE];
   exh_claim(b, e, 0, 1);
   return 0;
 }
 static void check_eval(const exh_elem* e, exh_ctx* c) {
   int a = e->node[CK_IN], b = e->node[CK_OUT];
   double dp = c->pn[a] - c->pn[b], dadp;
-  double A = popen(dp, e->par[CK_PCRACK], e->par[CK_PRANGE], e->par[CK_AMAX], e->par[CK_LEAK],
+  double A = popen(dp, e->par[CK_PCRACK], e->aux[0], e->par[CK_AMAX], e->par[CK_LEAK],
                    0.1, &dadp);
   int k[3] = {exh_py(c, a), exh_py(c, b), -1};
   double dA[3] = {dadp, -dadp, 0};
@@ -552,6 +559,7 @@ static int relief_setup(exh_build* b, exh_elem* e, char* err, int n) {
     return exh_elem_error(e, "pfull", err, n, "full-flow pressure %g Pa must exceed the "
                           "cracking pressure %g Pa", e->par[RV_PFULL], e->par[RV_PCRACK]);
   int dyn = e->par[RV_DYN] > 0.5;
+  e->aux[0] = 1.0 / (e->par[RV_PFULL] - e->par[RV_PCRACK]);
   exh_claim(b, e, dyn ? 2 : 0, 1);
   return 0;
 }
@@ -560,8 +568,8 @@ static void relief_init(const exh_model* m, const exh_elem* e, double* u, double
 }
 /* static relief area and dA/d(dp) */
 static double relief_area(const exh_elem* e, double dp, double* dadp, double* lift) {
-  double pc = e->par[RV_PCRACK], pr = e->par[RV_PFULL] - pc;
-  double A = popen(dp, pc, pr, e->par[RV_AMAX], e->par[RV_LEAK], e->par[RV_SMOOTH], dadp);
+  double A = popen(dp, e->par[RV_PCRACK], e->aux[0], e->par[RV_AMAX], e->par[RV_LEAK],
+                   e->par[RV_SMOOTH], dadp);
   *lift = (A - e->par[RV_LEAK]) / e->par[RV_AMAX] * e->par[RV_XMAX];
   return A;
 }
@@ -654,6 +662,8 @@ static int overload_setup(exh_build* b, exh_elem* e, char* err, int n) {
   if (!(e->par[OV_PFULL] > e->par[OV_PCRACK]))
     return exh_elem_error(e, "pfull", err, n, "full-flow pressure %g Pa must exceed the "
                           "cracking pressure %g Pa", e->par[OV_PFULL], e->par[OV_PCRACK]);
+  e->aux[0] = 1.0 / (e->par[OV_PFULL] - e->par[OV_PCRACK]);
+  e->aux[1] = 1.0 / e->par[OV_MPR];
   exh_claim(b, e, 0, 1);
   return 0;
 }
@@ -661,12 +671,12 @@ static void overload_eval(const exh_elem* e, exh_ctx* c) {
   int a = e->node[OV_PORT], b = e->node[OV_TANK];
   int ya = exh_py(c, a), yb = exh_py(c, b);
   double dp = c->pn[a] - c->pn[b], dadp;
-  double A = popen(dp, e->par[OV_PCRACK], e->par[OV_PFULL] - e->par[OV_PCRACK], e->par[OV_AMAX],
+  double A = popen(dp, e->par[OV_PCRACK], e->aux[0], e->par[OV_AMAX],
                    e->par[OV_LEAK], e->par[OV_SMOOTH], &dadp);
   int k[3] = {ya, yb, -1};
   double dA[3] = {dadp, -dadp, 0};
   double q = path(c, a, b, e->par[OV_CD], A, k, dA);
-  double Am = popen(-dp, e->par[OV_MPC], e->par[OV_MPR], e->par[OV_MAMAX], 0, 0.1, &dadp);
+  double Am = popen(-dp, e->par[OV_MPC], e->aux[1], e->par[OV_MAMAX], 0, 0.1, &dadp);
   double dAm[3] = {-dadp, dadp, 0};
   double qm = path(c, b, a, e->par[OV_CD], Am, k, dAm);
   acc(c, e, 0, dp * q - dp * qm);
@@ -705,6 +715,9 @@ static const exh_signal_def holding_sig[] = {
     {"Q", "m^3/s", "flow in -> out"}, {"dp", "Pa", "p_in - p_out"},
     {"open", "-", "reverse (pilot) opening 0..1"}, {"E", "J", "energy dissipated"}};
 static int holding_setup(exh_build* b, exh_elem* e, char* err, int n) {
+  e->aux[0] = 1.0 / e->par[HV_PRANGE];
+  e->aux[1] = 1.0 / e->par[HV_PPRANGE];
+  e->aux[2] = 1.0 / e->par[HV_RATIO];
   exh_claim(b, e, 0, 1);
   return 0;
 }
@@ -713,16 +726,16 @@ static void holding_eval(const exh_elem* e, exh_ctx* c) {
   int ya = exh_py(c, a), yb = exh_py(c, b), yp = exh_py(c, pl);
   double dp = c->pn[a] - c->pn[b];
   double df, dr;
-  double rf = exh_sramp((dp - e->par[HV_PCRACK]) / e->par[HV_PRANGE], 0.1, &df);
-  df /= e->par[HV_PRANGE];
+  double rf = exh_sramp((dp - e->par[HV_PCRACK]) * e->aux[0], 0.1, &df);
+  df *= e->aux[0];
   /* reverse opening when ratio (p_pilot - ppilot) exceeds the load p_out - p_in */
-  double pi = c->pn[pl] - e->par[HV_PPILOT] + dp / e->par[HV_RATIO];
-  double rr = exh_sramp(pi / e->par[HV_PPRANGE], 0.1, &dr);
-  dr /= e->par[HV_PPRANGE];
+  double pi = c->pn[pl] - e->par[HV_PPILOT] + dp * e->aux[2];
+  double rr = exh_sramp(pi * e->aux[1], 0.1, &dr);
+  dr *= e->aux[1];
   double r = rf + rr - rf * rr; /* either path open */
   double am = e->par[HV_AMAX];
   double A = am * r + e->par[HV_LEAK];
-  double drdp = df * (1 - rr) + dr * (1 - rf) / e->par[HV_RATIO];
+  double drdp = df * (1 - rr) + dr * (1 - rf) * e->aux[2];
   double drdpl = dr * (1 - rf);
   int k[3] = {ya, yb, yp};
   double dA[3] = {am * drdp, -am * drdp, am * drdpl};
