@@ -136,8 +136,12 @@ static plugin_data* build_data(const mjModel* m, int instance, shared_model* sha
                 "its stages); use implicitfast or Euler", iname);
     return NULL;
   }
-  plugin_data* pd = (plugin_data*)calloc(1, sizeof(plugin_data));
+  /* own cache lines: the profile counters are written every step, and two MjData's plugin
+   * data are stepped by two threads in mujoco.rollout (no false sharing with neighbours) */
+  size_t pdsize = (sizeof(plugin_data) + 63) / 64 * 64;
+  plugin_data* pd = (plugin_data*)aligned_alloc(64, pdsize);
   if (!pd) return NULL;
+  memset(pd, 0, pdsize);
   if (share) {
     atomic_fetch_add(&share->refs, 1);
     pd->sm = share;

@@ -27,8 +27,17 @@
 #define GAMMA 0.29289321881345243   /* 1 - 1/sqrt(2) */
 #define EXH_MAX_SUBSTEPS 4096       /* substeps one step may take at most (splits included) */
 
+/* zeroed memory on its own cache lines (works of two MjData are stepped by two threads in
+ * mujoco.rollout: no false sharing with whatever the allocator puts next to them) */
+static void* calloc_lines(size_t bytes) {
+  size_t n = (bytes + 63) / 64 * 64;
+  void* p = aligned_alloc(64, n ? n : 64);
+  if (p) memset(p, 0, n ? n : 64);
+  return p;
+}
+
 exh_work* exh_work_new(const exh_model* m) {
-  exh_work* w = (exh_work*)calloc(1, sizeof(exh_work));
+  exh_work* w = (exh_work*)calloc_lines(sizeof(exh_work));
   if (!w) return NULL;
   w->m = m;
   int n = m->ny, nn = m->nnode, na = m->nacc > 0 ? m->nacc : 1;
@@ -37,7 +46,7 @@ exh_work* exh_work_new(const exh_model* m) {
   size_t total = (size_t)4 * (size_t)nn + (size_t)n * (size_t)n + (size_t)nz +
                  (size_t)8 * (size_t)n + (size_t)4 * (size_t)na +
                  (size_t)(m->nsignal > 0 ? m->nsignal : 1) + (size_t)3 * (size_t)m->nelem;
-  double* p = (double*)calloc(total, sizeof(double));
+  double* p = (double*)calloc_lines(total * sizeof(double));
   if (!p) {
     free(w);
     return NULL;
