@@ -26,6 +26,7 @@
 
 #define GAMMA 0.29289321881345243   /* 1 - 1/sqrt(2) */
 #define EXH_MAX_SUBSTEPS 4096       /* substeps one step may take at most (splits included) */
+#define EXH_MAX_REFRESH 3           /* Jacobian refreshes one Newton solve may take */
 
 /* zeroed memory on its own cache lines (works of two MjData are stepped by two threads in
  * mujoco.rollout: no false sharing with whatever the allocator puts next to them) */
@@ -197,6 +198,7 @@ static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, d
                   double dh, double* g, int have_f) {
   const int n = m->ny;
   double prev = HUGE_VAL;
+  int refreshes = 0;
   const int estimated = have_f == 2; /* w->f is an estimate: no convergence before an eval */
   for (int it = 0; it < m->maxiter; it++) {
     if (!have_f) exh_eval(m, w, u, Y, NULL, w->ds, s, w->f, NULL, 0, g, NULL);
@@ -227,7 +229,10 @@ static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, d
         if (Y[i] < -m->fluid.patm) return -2;
       return 0;
     }
-    if (it > 0 && nr > 0.2 * prev) {
+    /* at most EXH_MAX_REFRESH refreshes a solve: one that needs more oscillates (a valve
+     * switching between iterates) and fails, splitting the substep; refreshing at each of
+     * its iterations only made the failure expensive */
+    if (it > 0 && nr > 0.2 * prev && refreshes++ < EXH_MAX_REFRESH) {
       if (factor_at(m, w, u, Y, s, dh, g) != 0) return -1;
       have_f = 1; /* f and g at Y came with the Jacobian */
     }
