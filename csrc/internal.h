@@ -312,7 +312,7 @@ struct exh_work_ {
   double* vol;     /* volume per node, m^3 [nnode] */
   double* dvol;    /* its rate, m^3/s [nnode] */
   double* J;       /* dense n*n Jacobian, then iteration matrix and its LU [n*n] */
-  double* lu;      /* the LU factors packed for the solve (exh_lu_pack) [lu.nnz] */
+  double* lu;      /* the LU factors packed for the solve (exh_lu_factor) [lu.nnz] */
   double* memo;    /* per element, 3 values an eval caches from its inputs (NaN: empty); a
                       pure function of the inputs, so results never depend on it [3 nelem] */
   double* f;       /* rates of y [n] */
@@ -417,10 +417,12 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
 /* ---- solver (solver.c, sparse.c) ---------------------------------------- */
 int exh_lu_plan(exh_lu* lu, int n, const unsigned char* pattern);
 void exh_lu_free(exh_lu* lu);
-int exh_lu_factor(const exh_lu* lu, double* a);
-/* packed factors of the factored dense a: [L entries, U entries, 1/pivots], lu->nnz values */
-void exh_lu_pack(const exh_lu* lu, const double* a, double* v);
+/* factor the dense a in place and pack the factors into v: [L entries, U entries, 1/pivots],
+ * lu->nnz values; 0, or -1 for a pivot that is not clearly nonzero */
+int exh_lu_factor(const exh_lu* lu, double* a, double* v);
 void exh_lu_solve(const exh_lu* lu, const double* v, double* x, double* tmp);
+/* the same on a right-hand side already in pivot order, z[k] = x[perm[k]], in place */
+void exh_lu_solve_pivoted(const exh_lu* lu, const double* v, double* z);
 
 /* force (N) of a cylinder or joint torque (N*m) of a motor from node pressures and inputs */
 double exh_actuator_force(const exh_elem* e, const double* pn, const double* u,

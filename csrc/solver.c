@@ -167,8 +167,7 @@ static int factor_at(const exh_model* m, exh_work* w, const double* u, const dou
   exh_eval(m, w, u, Y, NULL, w->ds, s, w->f, w->J, 0, g, NULL);
   for (int k = 0; k < nz; k++) w->J[pos[k]] *= -dh;
   for (int i = 0; i < n; i++) w->J[i * n + i] += 1.0;
-  int rc = exh_lu_factor(&m->lu, w->J);
-  if (rc == 0) exh_lu_pack(&m->lu, w->J, w->lu);
+  int rc = exh_lu_factor(&m->lu, w->J, w->lu);
   double* js = w->jst;
   if (js) {
     js[0] = rc == 0 ? 1.0 : 0.0;
@@ -204,8 +203,14 @@ static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, d
     if (!have_f) exh_eval(m, w, u, Y, NULL, w->ds, s, w->f, NULL, 0, g, NULL);
     have_f = 0;
     w->iters++;
-    for (int i = 0; i < n; i++) w->dy[i] = -(Y[i] - dh * w->f[i] - w->rhs[i]);
-    exh_lu_solve(&m->lu, w->lu, w->dy, w->tmp);
+    /* the residual gathered straight into pivot order, solved, scattered back */
+    const int* perm = m->lu.perm;
+    for (int k = 0; k < n; k++) {
+      const int i = perm[k];
+      w->tmp[k] = -(Y[i] - dh * w->f[i] - w->rhs[i]);
+    }
+    exh_lu_solve_pivoted(&m->lu, w->lu, w->tmp);
+    for (int k = 0; k < n; k++) w->dy[perm[k]] = w->tmp[k];
     double nr = wnorm(m, w->dy, Y);
     if (!(nr < HUGE_VAL)) return -1; /* NaN or inf */
     /* Iterates that jump back and forth across the solution (increments reversing while

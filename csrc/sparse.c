@@ -8,7 +8,7 @@
  * diagonally dominant (1 + d h G_ii / C_i against -d h G_ij / C_i) and the
  * other states couple weakly; a pivot that is not clearly nonzero fails the
  * factorisation and the solver retries with a smaller substep, where M -> I.
- * The factors are then packed (exh_lu_pack) into one contiguous array in the order the
+ * The factorisation also packs the factors into one contiguous array in the order the
  * solve reads them: L below the diagonal, U above it, the inverse pivots; that array is
  * what the solve uses and what the state keeps between steps.
  */
@@ -155,15 +155,20 @@ fail:
   return -1;
 }
 
-int exh_lu_factor(const exh_lu* lu, double* a) {
-  const int n = lu->n;
+int exh_lu_factor(const exh_lu* lu, double* a, double* v) {
+  const int n = lu->n, nl = lu->lstart[n], nu = lu->ustart[n];
   const int *xstart = lu->xstart, *xtgt = lu->xtgt, *xsrc = lu->xsrc, *loff = lu->loff;
+  const int* uoff = lu->uoff;
   for (int k = 0; k < n; k++) {
     const double piv = a[lu->doff[k]];
     if (!(fabs(piv) > 1e-300) || !isfinite(piv)) return -1;
     const double ipiv = 1.0 / piv;
+    /* row k of U is final once the pivots before k are eliminated: pack it */
+    for (int t = lu->ustart[k]; t < lu->ustart[k + 1]; t++) v[nl + t] = a[uoff[t]];
+    v[nl + nu + k] = ipiv;
     for (int t = lu->lstart[k]; t < lu->lstart[k + 1]; t++) {
       const double l = (a[loff[t]] *= ipiv);
+      v[t] = l;
       if (l == 0.0) continue;
       for (int x = xstart[t]; x < xstart[t + 1]; x++) a[xtgt[x]] -= l * a[xsrc[x]];
     }
@@ -171,16 +176,15 @@ int exh_lu_factor(const exh_lu* lu, double* a) {
   return 0;
 }
 
-void exh_lu_pack(const exh_lu* lu, const double* a, double* v) {
-  const int n = lu->n, nl = lu->lstart[n], nu = lu->ustart[n];
-  for (int t = 0; t < nl; t++) v[t] = a[lu->loff[t]];
-  for (int t = 0; t < nu; t++) v[nl + t] = a[lu->uoff[t]];
-  for (int k = 0; k < n; k++) v[nl + nu + k] = 1.0 / a[lu->doff[k]];
-}
-
 void exh_lu_solve(const exh_lu* lu, const double* v, double* x, double* z) {
   const int n = lu->n;
-  const int* perm = lu->perm;
+  for (int k = 0; k < n; k++) z[k] = x[lu->perm[k]];
+  exh_lu_solve_pivoted(lu, v, z);
+  for (int k = 0; k < n; k++) x[lu->perm[k]] = z[k];
+}
+
+void exh_lu_solve_pivoted(const exh_lu* lu, const double* v, double* z) {
+  const int n = lu->n;
   const int* li = lu->li;
   const int* uj = lu->uj;
   const double* lv = v;
@@ -188,7 +192,6 @@ void exh_lu_solve(const exh_lu* lu, const double* v, double* x, double* z) {
   const double* idg = uv + lu->ustart[n];
   const int* lk = lu->lk;
   const int nl = lu->lstart[n];
-  for (int k = 0; k < n; k++) z[k] = x[perm[k]];
   /* L entries in pivot order: z[lk[t]] is final when entry t reads it */
   for (int t = 0; t < nl; t++) z[li[t]] -= lv[t] * z[lk[t]];
   for (int k = n - 1; k >= 0; k--) {
@@ -196,5 +199,4 @@ void exh_lu_solve(const exh_lu* lu, const double* v, double* x, double* z) {
     for (int t = lu->ustart[k]; t < lu->ustart[k + 1]; t++) s -= uv[t] * z[uj[t]];
     z[k] = s * idg[k];
   }
-  for (int k = 0; k < n; k++) x[perm[k]] = z[k];
 }
