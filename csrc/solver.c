@@ -202,7 +202,8 @@ static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, d
   for (int it = 0; it < m->maxiter; it++) {
     if (!have_f) exh_eval(m, w, u, Y, NULL, w->ds, s, w->f, NULL, 0, g, NULL);
     have_f = 0;
-    w->iters++;
+    if (!(estimated && it == 0)) w->iters++; /* iterations that evaluated f (or took it from
+                                              * the Jacobian's evaluation): not stage 2's first */
     /* the residual gathered straight into pivot order, solved, scattered back */
     const int* perm = m->lu.perm;
     for (int k = 0; k < n; k++) {
