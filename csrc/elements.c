@@ -103,7 +103,8 @@ static const exh_type t_fluid = {
 /* ======================================================================== */
 /* solver                                                                     */
 static const exh_param_def solver_par[] = {
-    NUM("rtol", "-", "relative tolerance of the Newton iterations", 0, 1e-6, 1e-12, 1e-2),
+    NUM("rtol", "-", "relative tolerance of the Newton iterations (below 1e-6 it scales the "
+        "absolute ones, 1 Pa for pressures, down in proportion)", 0, 1e-6, 1e-12, 1e-2),
     NUM("substeps", "-", "substeps per step at least (integer)", 0, 1, 1, 1000),
     NUM("maxsplit", "-", "times a substep may be halved when Newton fails (integer)", 0, 10, 0, 20),
     NUM("maxiter", "-", "Newton iterations per stage before the substep is split (integer)", 0, 8,

@@ -129,11 +129,13 @@ def test_volume_balance_every_node(dt: float) -> None:
     |Vin - dV - int C dp| <= 2 n_substeps C_max (1 Pa + rtol p_max) + quadrature error of the
     sampled trapezoid, estimated by comparing it with the trapezoid on every second sample.
     (The accumulators take the flows of the last iterate before the final Newton update, so
-    the closure is limited by the Newton tolerance, not by round-off; the 1 Pa absolute floor
-    means rtol below ~1e-8 does not tighten it: rtol 1e-5 gives ~1e-5 of Vin at node P.)
-    Observed (0.1 ms): node P closure 1.75e-6 of its Vin, i.e. 28 Pa worth against a bound of
-    1.2e4 Pa; chamber A 9.6e-9 of its Vin (1 Pa worth); the small stiff bypass node C2
-    (h lambda ~ 30) 520 Pa worth against its bound of 1.2e4 Pa.
+    the closure is limited by the Newton tolerance, not by round-off. An rtol below 1e-6
+    scales the 1 Pa absolute floor down with it (docs/numerics.md), so with RTOL = 1e-9 the
+    bound, computed with the 1 Pa floor, is conservative.)
+    Observed (0.1 ms): node P closure 2.0e-8 of its Vin, i.e. 0.3 Pa worth against a bound of
+    1.2e4 Pa; chamber A 7.7e-10 of its Vin (0.08 Pa worth); the small stiff bypass node C2
+    (h lambda ~ 30) 6 Pa worth against its bound of 1.2e4 Pa. (With the 1 Pa floor at every
+    rtol, before: 28, 1 and 520 Pa worth.)
     """
     r = transient(dt)
     assert r.fails == 0
