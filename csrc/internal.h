@@ -37,13 +37,106 @@ double* exh_fluid_table(const exh_fluid* f);
 
 /* effective bulk modulus at gauge pressure p, and its derivative d(beta)/dp */
 double exh_fluid_beta(const exh_fluid* f, double p, double* dbeta_dp);
-/* orifice flow from a to b for pressure drop dp = pa - pb through area A:
- * turbulent law with a C1 laminar region; derivatives by dp and by A. */
-double exh_orifice(const exh_fluid* f, double cd, double area, double dp, double* dq_ddp,
-                   double* dq_darea);
+/* absolute pressure floor inside the entrained-air formula, Pa */
+#define EXH_PABS_MIN 1.0
+/* The same, with the table's segment (the common case: alpha > 0, 1 Pa <= P < 2^32 Pa
+ * absolute) inlined into the node loop; every other case calls exh_fluid_beta. Identical
+ * results. Cubic Hermite segment picked from the bits of P: its binary exponent and the top
+ * EXH_ETAB_BITS bits of its mantissa (fluid.c). */
+static inline double exh_fluid_beta_fast(const exh_fluid* f, double p, double* dbeta_dp) {
+  double P = f->patm + p;
+  if (f->alpha > 0.0 && f->etab && P >= EXH_PABS_MIN && P < 0x1p32) {
+    unsigned long long bits;
+    __builtin_memcpy(&bits, &P, sizeof bits);
+    int e = (int)((bits >> 52) & 0x7ff) - 1023;
+    int k = (int)((bits >> (52 - EXH_ETAB_BITS)) & ((1u << EXH_ETAB_BITS) - 1));
+    const double* s = f->etab + 6 * ((e << EXH_ETAB_BITS) + k);
+    double t = (P - s[0]) * s[1], t2 = t * t, t3 = t2 * t;
+    double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2,
+           h11 = t3 - t2;
+    double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d11 = 3 * t2 - 2 * t;
+    *dbeta_dp = (d00 * (s[2] - s[3]) + d10 * s[4] + d11 * s[5]) * s[1];
+    return h00 * s[2] + h10 * s[4] + h01 * s[3] + h11 * s[5];
+  }
+  return exh_fluid_beta(f, p, dbeta_dp);
+}
+/* Orifice flow from a to b for pressure drop dp = pa - pb through area A: turbulent law with
+ * a C1 laminar region; derivatives by dp and by A. Inline (as are the two below): these are
+ * the inner loop of every evaluation. */
+static inline double exh_orifice(const exh_fluid* f, double cd, double area, double dp,
+                                 double* dq_ddp, double* dq_da) {
+  /* below 1e-30 m^2 (a femtometre square) a passage is closed: it also keeps pt finite */
+  if (!(area > 1e-30)) {
+    *dq_ddp = 0.0;
+    *dq_da = 0.0;
+    return 0.0;
+  }
+  /* Transition pressure from the critical Reynolds number with the hydraulic
+   * diameter of a round hole of the same area:
+   *   pt = rho/2 * (Re_c nu / (Cd Dh))^2,  Dh = sqrt(4A/pi)
+   *      = rho Re_c^2 nu^2 pi / (8 Cd^2 A)  (f->ptk / (Cd^2 A), no square root).
+   * |dp| >= pt: turbulent Q = Cd A sqrt(2|dp|/rho) sign(dp).
+   * |dp| <  pt: Q = Qt u (5 - u^2)/4, u = dp/pt, Qt = Cd A sqrt(2 pt/rho):
+   * the odd cubic that matches Q and dQ/ddp at |u| = 1 (C1) and has the finite
+   * slope 5/4 Qt/pt at dp = 0. */
+  double pt = f->ptk / (cd * cd * area);
+  double adp = __builtin_fabs(dp);
+  if (adp >= pt) {
+    double q = cd * area * __builtin_sqrt(2.0 * adp / f->rho);
+    *dq_ddp = q / (2.0 * adp);
+    *dq_da = (dp >= 0 ? q : -q) / area;
+    return dp >= 0 ? q : -q;
+  }
+  double qt = cd * area * __builtin_sqrt(2.0 * pt / f->rho);
+  double u = dp / pt;
+  double g = u * (5.0 - u * u) * 0.25;
+  double dg = (5.0 - 3.0 * u * u) * 0.25;
+  *dq_ddp = qt * dg / pt;
+  /* Qt ~ A^(1/2), pt ~ 1/A:  dQ/dA = Qt/A (g/2 + u g') */
+  *dq_da = qt / area * (0.5 * g + u * dg);
+  return qt * g;
+}
+/* the same flow without derivatives (Newton residuals; bit-identical to exh_orifice's) */
+static inline double exh_orifice_q(const exh_fluid* f, double cd, double area, double dp) {
+  if (!(area > 1e-30)) return 0.0;
+  double pt = f->ptk / (cd * cd * area);
+  double adp = __builtin_fabs(dp);
+  if (adp >= pt) {
+    double q = cd * area * __builtin_sqrt(2.0 * adp / f->rho);
+    return dp >= 0 ? q : -q;
+  }
+  double qt = cd * area * __builtin_sqrt(2.0 * pt / f->rho);
+  double u = dp / pt;
+  return qt * (u * (5.0 - u * u) * 0.25);
+}
 /* smooth clip of u to [0,1], exactly 0 at u <= 0 and 1 at u >= 1, C1, with
  * quadratic corners of width w (0 <= w < 0.5); derivative in *dr. */
-double exh_sramp(double u, double w, double* dr);
+static inline double exh_sramp(double u, double w, double* dr) {
+  if (u <= 0.0) {
+    *dr = 0.0;
+    return 0.0;
+  }
+  if (u >= 1.0) {
+    *dr = 0.0;
+    return 1.0;
+  }
+  if (w <= 0.0) {
+    *dr = 1.0;
+    return u;
+  }
+  double k = 1.0 / (1.0 - w);
+  if (u < w) {
+    *dr = u * k / w;
+    return 0.5 * u * u * k / w;
+  }
+  if (u > 1.0 - w) {
+    double v = 1.0 - u;
+    *dr = v * k / w;
+    return 1.0 - 0.5 * v * v * k / w;
+  }
+  *dr = k;
+  return (u - 0.5 * w) * k;
+}
 
 /* ---- parameter tables ---------------------------------------------------- */
 enum { EXH_PNUM = 0, EXH_PTABLE = 1, EXH_PPORT = 2, EXH_PSENSE = 3, EXH_PELEM = 4 };
@@ -148,11 +241,15 @@ typedef struct {
   int* pos;        /* their offsets in the dense n*n array (original indices) [nnz] */
   int* lstart;     /* per pivot k: [lstart[k], lstart[k+1]) rows below it in L [n+1] */
   int* li;         /* permuted row index */
+  int* lk;         /* the pivot (column) of each L entry, for the flat forward solve */
   int* ustart;     /* per pivot k: columns right of it in U [n+1] */
   int* uj;         /* permuted column index */
   int* loff;       /* dense offset of each L entry (row perm[li], column perm[k]) */
   int* uoff;       /* dense offset of each U entry (row perm[k], column perm[uj]) */
   int* doff;       /* dense offset of each pivot [n] */
+  int* xstart;     /* per L entry t: [xstart[t], xstart[t+1]) its eliminations [nl+1] */
+  int* xtgt;       /* dense offset updated by an elimination, a[xtgt] -= l a[xsrc] */
+  int* xsrc;       /* dense offset of the U entry it uses */
 } exh_lu;
 
 struct exh_model_ {
@@ -162,6 +259,12 @@ struct exh_model_ {
   exh_elem* elem;
   exh_node* node;
   int* node_yi;               /* node_yi[n] = node[n].yi, compact for the hot path */
+  double* node_ptank;         /* node[n].ptank, compact (the eval's node loops) [nnode] */
+  double* node_vfix;          /* node[n].vfix [nnode] */
+  double* node_vmin;          /* node[n].vmin [nnode] */
+  double* node_cwall;         /* node[n].cwall [nnode] */
+  int neval;                  /* elements that have an eval function */
+  const exh_elem** evals;     /* them, in netlist order [neval] (the hot loop skips the rest) */
   char** input_name; const char** input_unit;
   unsigned char* input_kind;  /* EXH_IN_*, classified once at build for exh_set_input */
   char** signal_name; const char** signal_unit;
@@ -177,7 +280,9 @@ struct exh_model_ {
   /* offsets in the state array */
   int nd;                     /* discrete states */
   int off_u, off_y, off_a, off_d, off_stat;
-  int off_jac;                /* iteration matrix kept between steps: [valid, gamma*h, LU values (lu.nnz)] */
+  int off_hist;               /* the last step, for the stage-1 predictor: [valid, h, its change
+                                 of y (ny)]; exh_set_pressure clears valid */
+  int off_jac;                /* iteration matrix kept between steps: [valid, gamma*h, packed LU (lu.nnz)] */
   exh_lu lu;
   char* netlist;              /* normalised text */
   char* source;               /* name of the source text, for messages */
@@ -207,6 +312,9 @@ struct exh_work_ {
   double* vol;     /* volume per node, m^3 [nnode] */
   double* dvol;    /* its rate, m^3/s [nnode] */
   double* J;       /* dense n*n Jacobian, then iteration matrix and its LU [n*n] */
+  double* lu;      /* the LU factors packed for the solve (exh_lu_factor) [lu.nnz] */
+  double* memo;    /* per element, 3 values an eval caches from its inputs (NaN: empty); a
+                      pure function of the inputs, so results never depend on it [3 nelem] */
   double* f;       /* rates of y [n] */
   double* yn;      /* y at the start of the substep [n] */
   double* yg;      /* y at the TR stage [n] */
@@ -221,6 +329,9 @@ struct exh_work_ {
   double* g1;      /* accumulator rates at stage 2 [nacc] */
   double* jst;     /* the state's iteration-matrix segment during a step, or NULL */
   const double* ds;/* the state's discrete states during a step */
+  const double* dlast; /* y's change over the last step (in the state) during a step */
+  int pred;        /* 1: use dlast for this step (stage 1 starts from its extrapolation) */
+  double h;        /* the step's length, s */
   int iters;       /* Newton iterations in the current step */
   int subs;        /* substeps taken in the current step */
   int be;          /* of which backward Euler (stages left the physical domain) */
@@ -244,6 +355,7 @@ struct exh_ctx_ {
   int pattern;        /* 1: record structure only (write 1 into J) */
   double* arate;      /* accumulator rates or NULL */
   double* sig;        /* signals or NULL */
+  double* memo;       /* the work's per-element cache (exh_work.memo) */
 };
 
 /* Jacobian helpers: column `col` is an index into y or -1 (no state). */
@@ -305,8 +417,12 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
 /* ---- solver (solver.c, sparse.c) ---------------------------------------- */
 int exh_lu_plan(exh_lu* lu, int n, const unsigned char* pattern);
 void exh_lu_free(exh_lu* lu);
-int exh_lu_factor(const exh_lu* lu, double* a);
-void exh_lu_solve(const exh_lu* lu, const double* a, double* x, double* tmp);
+/* factor the dense a in place and pack the factors into v: [L entries, U entries, 1/pivots],
+ * lu->nnz values; 0, or -1 for a pivot that is not clearly nonzero */
+int exh_lu_factor(const exh_lu* lu, double* a, double* v);
+void exh_lu_solve(const exh_lu* lu, const double* v, double* x, double* tmp);
+/* the same on a right-hand side already in pivot order, z[k] = x[perm[k]], in place */
+void exh_lu_solve_pivoted(const exh_lu* lu, const double* v, double* z);
 
 /* force (N) of a cylinder or joint torque (N*m) of a motor from node pressures and inputs */
 double exh_actuator_force(const exh_elem* e, const double* pn, const double* u,

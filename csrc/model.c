@@ -99,6 +99,8 @@ static void free_model(exh_model* m) {
   free(m->elem);
   free(m->node);
   free(m->node_yi);
+  free(m->node_ptank);
+  free((void*)m->evals);
   free(m->yscale);
   free(m->jr_start);
   free(m->jr_col);
@@ -442,6 +444,22 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
   m->node_yi = (int*)malloc(sizeof(int) * (size_t)(m->nnode > 0 ? m->nnode : 1));
   if (!m->node_yi) goto oom;
   for (int n = 0; n < m->nnode; n++) m->node_yi[n] = m->node[n].yi;
+  m->node_ptank = (double*)malloc(sizeof(double) * 4 * (size_t)(m->nnode > 0 ? m->nnode : 1));
+  if (!m->node_ptank) goto oom;
+  m->node_vfix = m->node_ptank + m->nnode;
+  m->node_vmin = m->node_vfix + m->nnode;
+  m->node_cwall = m->node_vmin + m->nnode;
+  for (int n = 0; n < m->nnode; n++) {
+    m->node_ptank[n] = m->node[n].ptank;
+    m->node_vfix[n] = m->node[n].vfix;
+    m->node_vmin[n] = m->node[n].vmin;
+    m->node_cwall[n] = m->node[n].cwall;
+  }
+  m->evals = (const exh_elem**)malloc(sizeof(exh_elem*) * (size_t)(m->nelem > 0 ? m->nelem : 1));
+  if (!m->evals) goto oom;
+  m->neval = 0;
+  for (int i = 0; i < m->nelem; i++)
+    if (m->elem[i].type->eval) m->evals[m->neval++] = &m->elem[i];
   /* dynamic states after pressures; accumulators: 2 per node, then elements */
   m->ny = m->npress;
   m->nacc = 2 * m->nnode;
@@ -528,6 +546,11 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
       m->yscale[e->y0 + k] = sc;
     }
   }
+  /* these absolute tolerances belong to the default rtol (1e-6); a tighter rtol tightens them
+   * in proportion (else the 1 Pa floor would cap the accuracy of a tight rtol: at h = 1e-6
+   * s and rtol = 1e-12 it bounded the error at 1e-8 of the pressure) */
+  if (m->rtol < 1e-6)
+    for (int i = 0; i < m->ny; i++) m->yscale[i] *= m->rtol / 1e-6;
   m->netlist = normalise(st, nst);
   if (!m->netlist) goto oom;
   /* Jacobian structure: evaluate in pattern mode at the initial state */
@@ -570,7 +593,10 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
     free(pat);
     exh_work_free(w);
     if (rc != 0) goto oom;
-    /* the factored iteration matrix is kept in the state (reused across steps) */
+    /* the last step (stage-1 predictor) and the factored iteration matrix are kept in the
+     * state (reused across steps) */
+    m->off_hist = m->nstate;
+    m->nstate += 2 + m->ny;
     m->off_jac = m->nstate;
     m->nstate += 2 + m->lu.nnz;
   }

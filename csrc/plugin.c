@@ -136,8 +136,12 @@ static plugin_data* build_data(const mjModel* m, int instance, shared_model* sha
                 "its stages); use implicitfast or Euler", iname);
     return NULL;
   }
-  plugin_data* pd = (plugin_data*)calloc(1, sizeof(plugin_data));
+  /* own cache lines: the profile counters are written every step, and two MjData's plugin
+   * data are stepped by two threads in mujoco.rollout (no false sharing with neighbours) */
+  size_t pdsize = (sizeof(plugin_data) + 63) / 64 * 64;
+  plugin_data* pd = (plugin_data*)aligned_alloc(64, pdsize);
   if (!pd) return NULL;
+  memset(pd, 0, pdsize);
   if (share) {
     atomic_fetch_add(&share->refs, 1);
     pd->sm = share;
@@ -388,12 +392,18 @@ static void compute_cb(const mjModel* m, mjData* d, int instance, int capability
   const exh_model* em = pd->sm->model;
   double* st = d->plugin_state + m->plugin_stateadr[instance];
   if (capability_bit & mjPLUGIN_ACTUATOR) {
+    /* node pressures once for all actuators (exh_actuator_output fills them per call) */
+    const double* y = st + em->off_y;
+    double* pn = pd->work->pn;
+    for (int i = 0; i < em->nnode; i++)
+      pn[i] = em->node[i].yi >= 0 ? y[em->node[i].yi] : em->node[i].ptank;
     for (int k = 0; k < pd->nbind; k++) {
       int out = m->actuator_outadr[pd->act[k]];
       /* forces see the current motion (advance overwrites both inputs) */
       exh_set_input(em, st, pd->in_x[k], d->actuator_length[out] - pd->lmin[k]);
       exh_set_input(em, st, pd->in_v[k], d->actuator_velocity[out]);
-      d->actuator_force[out] = exh_actuator_output(em, pd->work, st, pd->elem[k]);
+      d->actuator_force[out] =
+          exh_actuator_force(&em->elem[pd->elem[k]], pn, st + em->off_u, st + em->off_d);
     }
   }
   if ((capability_bit & mjPLUGIN_SENSOR) && pd->sensor >= 0)
@@ -469,7 +479,11 @@ mjPLUGIN_LIB_INIT(excahyd_hydraulics) {
   p.capabilityflags = mjPLUGIN_ACTUATOR | mjPLUGIN_SENSOR;
   p.nattribute = (int)(sizeof attributes / sizeof attributes[0]);
   p.attributes = attributes;
-  p.needstage = mjSTAGE_VEL;
+  /* The signals depend on the circuit state only, so the sensor is computed at the position
+   * stage: at the velocity stage MuJoCo would compute subtree velocities for it (mj_subtreeVel)
+   * in every step, whether the model has the sensor or not. Same values either way: nothing
+   * changes plugin_state between the two stages. */
+  p.needstage = mjSTAGE_POS;
   p.nstate = nstate_cb;
   p.nsensordata = nsensordata_cb;
   p.init = init_cb;

@@ -26,16 +26,28 @@
 
 #define GAMMA 0.29289321881345243   /* 1 - 1/sqrt(2) */
 #define EXH_MAX_SUBSTEPS 4096       /* substeps one step may take at most (splits included) */
+#define EXH_MAX_REFRESH 3           /* Jacobian refreshes one Newton solve may take */
+
+/* zeroed memory on its own cache lines (works of two MjData are stepped by two threads in
+ * mujoco.rollout: no false sharing with whatever the allocator puts next to them) */
+static void* calloc_lines(size_t bytes) {
+  size_t n = (bytes + 63) / 64 * 64;
+  void* p = aligned_alloc(64, n ? n : 64);
+  if (p) memset(p, 0, n ? n : 64);
+  return p;
+}
 
 exh_work* exh_work_new(const exh_model* m) {
-  exh_work* w = (exh_work*)calloc(1, sizeof(exh_work));
+  exh_work* w = (exh_work*)calloc_lines(sizeof(exh_work));
   if (!w) return NULL;
   w->m = m;
   int n = m->ny, nn = m->nnode, na = m->nacc > 0 ? m->nacc : 1;
   w->n = n;
-  size_t total = (size_t)4 * (size_t)nn + (size_t)n * (size_t)n + (size_t)8 * (size_t)n +
-                 (size_t)4 * (size_t)na + (size_t)(m->nsignal > 0 ? m->nsignal : 1);
-  double* p = (double*)calloc(total, sizeof(double));
+  int nz = m->lu.nnz > 0 ? m->lu.nnz : 1; /* 0 while the model is being built */
+  size_t total = (size_t)4 * (size_t)nn + (size_t)n * (size_t)n + (size_t)nz +
+                 (size_t)8 * (size_t)n + (size_t)4 * (size_t)na +
+                 (size_t)(m->nsignal > 0 ? m->nsignal : 1) + (size_t)3 * (size_t)m->nelem;
+  double* p = (double*)calloc_lines(total * sizeof(double));
   if (!p) {
     free(w);
     return NULL;
@@ -45,6 +57,9 @@ exh_work* exh_work_new(const exh_model* m) {
   w->vol = p; p += nn;
   w->dvol = p; p += nn;
   w->J = p; p += (size_t)n * (size_t)n;
+  w->lu = p; p += nz;
+  w->memo = p; p += (size_t)3 * (size_t)m->nelem;
+  for (int i = 0; i < 3 * m->nelem; i++) w->memo[i] = NAN;
   w->f = p; p += n;
   w->yn = p; p += n;
   w->yg = p; p += n;
@@ -70,13 +85,11 @@ void exh_eval(const exh_model* m, exh_work* w, const double* u, const double* y,
               const double* acc, const double* ds, double s, double* f, double* J, int pattern,
               double* arate, double* sig) {
   const int nn = m->nnode;
-  for (int i = 0; i < nn; i++) {
-    const exh_node* nd = &m->node[i];
-    w->pn[i] = nd->yi >= 0 ? y[nd->yi] : nd->ptank;
-    w->q[i] = 0.0;
-    w->vol[i] = nd->vfix;
-    w->dvol[i] = 0.0;
-  }
+  const int* yi = m->node_yi;
+  for (int i = 0; i < nn; i++) w->pn[i] = yi[i] >= 0 ? y[yi[i]] : m->node_ptank[i];
+  memset(w->q, 0, sizeof(double) * (size_t)nn);
+  memset(w->dvol, 0, sizeof(double) * (size_t)nn);
+  memcpy(w->vol, m->node_vfix, sizeof(double) * (size_t)nn);
   exh_ctx c;
   c.m = m;
   c.u = u;
@@ -94,38 +107,39 @@ void exh_eval(const exh_model* m, exh_work* w, const double* u, const double* y,
   c.pattern = pattern;
   c.arate = arate;
   c.sig = sig;
-  for (int i = 0; i < m->nelem; i++) {
-    const exh_elem* e = &m->elem[i];
-    if (e->type->eval) e->type->eval(e, &c);
+  c.memo = w->memo;
+  for (int i = 0; i < m->neval; i++) {
+    const exh_elem* e = m->evals[i];
+    e->type->eval(e, &c);
   }
   /* continuity per node: dp/dt = (q - dV/dt) / C(p), C = V/E(p) + C_wall */
   const exh_fluid* fl = &m->fluid;
   const int n = m->ny;
   for (int i = 0; i < nn; i++) {
-    const exh_node* nd = &m->node[i];
     double p = w->pn[i];
     double net = w->q[i] - w->dvol[i];
     double V = w->vol[i];
-    if (V < nd->vmin) V = nd->vmin;
-    if (arate) {
-      arate[nd->a0] = w->q[i];
-      arate[nd->a0 + 1] = p * net;
+    if (V < m->node_vmin[i]) V = m->node_vmin[i];
+    if (arate) { /* node i's accumulators are 2 i, 2 i + 1 (model.c) */
+      arate[2 * i] = w->q[i];
+      arate[2 * i + 1] = p * net;
     }
     if (sig) {
+      const exh_node* nd = &m->node[i];
       sig[nd->s0] = p;
       sig[nd->s0 + 1] = nd->yi >= 0 ? V : 0.0;
       sig[nd->s0 + 2] = acc ? acc[nd->a0] : 0.0;
       sig[nd->s0 + 3] = acc ? acc[nd->a0 + 1] : 0.0;
     }
-    if (nd->yi < 0) continue;
-    const int r = nd->yi;
+    const int r = yi[i];
+    if (r < 0) continue;
     double db;
-    double beta = exh_fluid_beta(fl, p, &db);
-    double C = V / beta + nd->cwall;
-    double dC = -V * db / (beta * beta);
-    double ic = 1.0 / C;
+    double beta = exh_fluid_beta_fast(fl, p, &db);
+    /* 1/C = 1/(V/E + C_wall) = E/(V + C_wall E): one division */
+    double ic = beta / (V + m->node_cwall[i] * beta);
     f[r] = net * ic;
     if (J && !pattern) {
+      double dC = -V * db / (beta * beta);
       for (int t = m->jr_start[r]; t < m->jr_start[r + 1]; t++) J[r * n + m->jr_col[t]] *= ic;
       J[r * n + r] -= net * ic * ic * dC;
     }
@@ -143,8 +157,8 @@ static double wnorm(const exh_model* m, const double* dy, const double* y) {
   return r;
 }
 
-/* Evaluate f and J at Y and form and factor M = I - dh J in w->J; keep a copy in
- * the state's matrix segment so that later steps can reuse it. */
+/* Evaluate f and J at Y and form and factor M = I - dh J in w->J, packed into w->lu; keep a
+ * copy in the state's matrix segment so that later steps can reuse it. */
 static int factor_at(const exh_model* m, exh_work* w, const double* u, const double* Y, double s,
                      double dh, double* g) {
   const int n = m->ny, nz = m->lu.nnz;
@@ -153,13 +167,12 @@ static int factor_at(const exh_model* m, exh_work* w, const double* u, const dou
   exh_eval(m, w, u, Y, NULL, w->ds, s, w->f, w->J, 0, g, NULL);
   for (int k = 0; k < nz; k++) w->J[pos[k]] *= -dh;
   for (int i = 0; i < n; i++) w->J[i * n + i] += 1.0;
-  int rc = exh_lu_factor(&m->lu, w->J);
+  int rc = exh_lu_factor(&m->lu, w->J, w->lu);
   double* js = w->jst;
   if (js) {
     js[0] = rc == 0 ? 1.0 : 0.0;
     js[1] = dh;
-    if (rc == 0)
-      for (int k = 0; k < nz; k++) js[2 + k] = w->J[pos[k]];
+    if (rc == 0) memcpy(js + 2, w->lu, sizeof(double) * (size_t)nz);
   }
   return rc;
 }
@@ -168,9 +181,7 @@ static int factor_at(const exh_model* m, exh_work* w, const double* u, const dou
 static int load_kept(const exh_model* m, exh_work* w, double dh) {
   const double* js = w->jst;
   if (!js || js[0] != 1.0 || js[1] != dh) return 0;
-  const int nz = m->lu.nnz;
-  const int* pos = m->lu.pos;
-  for (int k = 0; k < nz; k++) w->J[pos[k]] = js[2 + k];
+  memcpy(w->lu, js + 2, sizeof(double) * (size_t)m->lu.nnz);
   return 1;
 }
 
@@ -186,12 +197,21 @@ static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, d
                   double dh, double* g, int have_f) {
   const int n = m->ny;
   double prev = HUGE_VAL;
+  int refreshes = 0;
+  const int estimated = have_f == 2; /* w->f is an estimate: no convergence before an eval */
   for (int it = 0; it < m->maxiter; it++) {
     if (!have_f) exh_eval(m, w, u, Y, NULL, w->ds, s, w->f, NULL, 0, g, NULL);
     have_f = 0;
-    w->iters++;
-    for (int i = 0; i < n; i++) w->dy[i] = -(Y[i] - dh * w->f[i] - w->rhs[i]);
-    exh_lu_solve(&m->lu, w->J, w->dy, w->tmp);
+    if (!(estimated && it == 0)) w->iters++; /* iterations that evaluated f (or took it from
+                                              * the Jacobian's evaluation): not stage 2's first */
+    /* the residual gathered straight into pivot order, solved, scattered back */
+    const int* perm = m->lu.perm;
+    for (int k = 0; k < n; k++) {
+      const int i = perm[k];
+      w->tmp[k] = -(Y[i] - dh * w->f[i] - w->rhs[i]);
+    }
+    exh_lu_solve_pivoted(&m->lu, w->lu, w->tmp);
+    for (int k = 0; k < n; k++) w->dy[perm[k]] = w->tmp[k];
     double nr = wnorm(m, w->dy, Y);
     if (!(nr < HUGE_VAL)) return -1; /* NaN or inf */
     /* Iterates that jump back and forth across the solution (increments reversing while
@@ -208,14 +228,17 @@ static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, d
       Y[i] += relax * w->dy[i];
       w->dyp[i] = w->dy[i];
     }
-    if (nr <= 1.0) {
+    if (nr <= 1.0 && !(estimated && it == 0)) {
       /* a stage below absolute vacuum is no solution of the physical problem (the
        * modulus vanishes there, so it would be a false fixed point) */
       for (int i = 0; i < m->npress; i++)
         if (Y[i] < -m->fluid.patm) return -2;
       return 0;
     }
-    if (it > 0 && nr > 0.2 * prev) {
+    /* at most EXH_MAX_REFRESH refreshes a solve: one that needs more oscillates (a valve
+     * switching between iterates) and fails, splitting the substep; refreshing at each of
+     * its iterations only made the failure expensive */
+    if (it > 0 && nr > 0.2 * prev && refreshes++ < EXH_MAX_REFRESH) {
       if (factor_at(m, w, u, Y, s, dh, g) != 0) return -1;
       have_f = 1; /* f and g at Y came with the Jacobian */
     }
@@ -251,24 +274,39 @@ static int substep(const exh_model* m, exh_work* w, const double* u, double* y, 
   const double gh = GAMMA * hs;
   memcpy(w->yn, y, sizeof(double) * (size_t)n);
   memcpy(w->an, a, sizeof(double) * (size_t)na);
+  /* stage 1's starting guess: y_n, or, in the step's first substep when the state continues
+   * the last step, y_n moved on at the last step's rate to stage 1's time,
+   * y_n + gamma hs (y_n - y_{n-1})/h (a pressure that this would take below absolute vacuum
+   * keeps y_n). Newton then needs a third iteration less often; the solution is the same.
+   * Later substeps of a split step do not start on that trajectory: no predictor there. */
+  memcpy(w->yg, y, sizeof(double) * (size_t)n);
+  if (w->pred && s0 == 0.0) {
+    const double c1 = GAMMA * hs / w->h;
+    for (int i = 0; i < n; i++) w->yg[i] += c1 * w->dlast[i];
+    for (int i = 0; i < m->npress; i++)
+      if (w->yg[i] < -m->fluid.patm) w->yg[i] = y[i];
+  }
   /* iteration matrix: the one kept from an earlier step when it was formed for this
    * gamma h (Newton refreshes it when it contracts slowly), else from the Jacobian at
-   * y_n, taken at stage 1's time so that its f is stage 1's first Newton residual */
+   * stage 1's starting guess, taken at stage 1's time so that its f is stage 1's first
+   * Newton residual */
   int have_f = 0;
   if (!load_kept(m, w, gh)) {
-    if (factor_at(m, w, u, y, s0 + gh, gh, w->gg) != 0) return -1;
+    if (factor_at(m, w, u, w->yg, s0 + gh, gh, w->gg) != 0) return -1;
     have_f = 1;
   }
   /* stage 1: Y1 - gamma h f(Y1) = y_n */
   memcpy(w->rhs, y, sizeof(double) * (size_t)n);
-  memcpy(w->yg, y, sizeof(double) * (size_t)n);
   int rc = newton(m, w, u, w->yg, s0 + gh, gh, w->gg, have_f);
   if (rc == 0) {
     /* stage 2: Y2 - gamma h f(Y2) = y_n + (1 - gamma)/gamma (Y1 - y_n) */
     const double c = (1.0 - GAMMA) / GAMMA;
     for (int i = 0; i < n; i++) w->rhs[i] = w->yn[i] + c * (w->yg[i] - w->yn[i]);
     memcpy(y, w->yg, sizeof(double) * (size_t)n);
-    rc = newton(m, w, u, y, s0 + hs, gh, w->g1, 0);
+    /* f(Y1) from stage 1's equation, K1 = (Y1 - y_n)/(gamma h), instead of an evaluation */
+    const double igh = 1.0 / gh;
+    for (int i = 0; i < n; i++) w->f[i] = (w->yg[i] - w->yn[i]) * igh;
+    rc = newton(m, w, u, y, s0 + hs, gh, w->g1, 2);
   }
   if (rc == 0) {
     /* Overshoot test. For a linear mode z = h lambda, q = (Y2 - y_n)/(Y1 - y_n) falls
@@ -330,6 +368,12 @@ int exh_step(const exh_model* m, exh_work* w, double* state, double h) {
   w->be = 0;
   w->jst = state + m->off_jac;
   w->ds = state + m->off_d;
+  /* the predictor only when this step continues the last one with the same h (a reset
+   * or exh_set_pressure clears the flag) */
+  double* hist = state + m->off_hist;
+  w->h = h;
+  w->pred = hist[0] == 1.0 && hist[1] == h;
+  w->dlast = hist + 2;
   int rc = 0;
   const int ns = m->substeps;
   const double hs = h / ns;
@@ -358,6 +402,10 @@ int exh_step(const exh_model* m, exh_work* w, double* state, double h) {
    * iteration per stage; otherwise the next step starts from a fresh Jacobian */
   if (w->iters > 2 * w->subs) w->jst[0] = 0.0;
   w->jst = NULL;
+  w->pred = 0;
+  hist[0] = rc >= 0 ? 1.0 : 0.0;
+  hist[1] = h;
+  for (int i = 0; i < m->ny; i++) hist[2 + i] = y[i] - w->ystart[i];
   st[EXH_ST_ITER] = w->iters;
   st[EXH_ST_SUB] = w->subs;
   st[EXH_ST_BE] = w->be;

@@ -8,6 +8,9 @@
  * diagonally dominant (1 + d h G_ii / C_i against -d h G_ij / C_i) and the
  * other states couple weakly; a pivot that is not clearly nonzero fails the
  * factorisation and the solver retries with a smaller substep, where M -> I.
+ * The factorisation also packs the factors into one contiguous array in the order the
+ * solve reads them: L below the diagonal, U above it, the inverse pivots; that array is
+ * what the solve uses and what the state keeps between steps.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -20,11 +23,15 @@ void exh_lu_free(exh_lu* lu) {
   free(lu->pos);
   free(lu->lstart);
   free(lu->li);
+  free(lu->lk);
   free(lu->ustart);
   free(lu->uj);
   free(lu->loff);
   free(lu->uoff);
   free(lu->doff);
+  free(lu->xstart);
+  free(lu->xtgt);
+  free(lu->xsrc);
   memset(lu, 0, sizeof *lu);
 }
 
@@ -82,8 +89,9 @@ int exh_lu_plan(exh_lu* lu, int n, const unsigned char* pattern) {
   lu->lstart = (int*)malloc(sizeof(int) * (size_t)(n + 1));
   lu->ustart = (int*)malloc(sizeof(int) * (size_t)(n + 1));
   lu->li = (int*)malloc(sizeof(int) * (size_t)(nl ? nl : 1));
+  lu->lk = (int*)malloc(sizeof(int) * (size_t)(nl ? nl : 1));
   lu->uj = (int*)malloc(sizeof(int) * (size_t)(nu ? nu : 1));
-  if (!lu->pos || !lu->lstart || !lu->ustart || !lu->li || !lu->uj) goto fail;
+  if (!lu->pos || !lu->lstart || !lu->ustart || !lu->li || !lu->lk || !lu->uj) goto fail;
   int c = 0;
   for (int i = 0; i < n; i++)
     for (int j = 0; j < n; j++)
@@ -92,7 +100,10 @@ int exh_lu_plan(exh_lu* lu, int n, const unsigned char* pattern) {
   for (int k = 0; k < n; k++) {
     lu->lstart[k] = nl;
     for (int i = k + 1; i < n; i++)
-      if (p[i * n + k]) lu->li[nl++] = i;
+      if (p[i * n + k]) {
+        lu->lk[nl] = k;
+        lu->li[nl++] = i;
+      }
     lu->ustart[k] = nu;
     for (int j = k + 1; j < n; j++)
       if (p[k * n + j]) lu->uj[nu++] = j;
@@ -110,6 +121,26 @@ int exh_lu_plan(exh_lu* lu, int n, const unsigned char* pattern) {
     for (int t = lu->ustart[k]; t < lu->ustart[k + 1]; t++)
       lu->uoff[t] = lu->perm[k] * n + lu->perm[lu->uj[t]];
   }
+  /* the eliminations as one list: L entry t (row li, pivot k) updates row li at every
+   * column of pivot k's U entries */
+  int nx = 0;
+  for (int k = 0; k < n; k++)
+    nx += (lu->lstart[k + 1] - lu->lstart[k]) * (lu->ustart[k + 1] - lu->ustart[k]);
+  lu->xstart = (int*)malloc(sizeof(int) * (size_t)(nl + 1));
+  lu->xtgt = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
+  lu->xsrc = (int*)malloc(sizeof(int) * (size_t)(nx ? nx : 1));
+  if (!lu->xstart || !lu->xtgt || !lu->xsrc) goto fail;
+  nx = 0;
+  for (int k = 0; k < n; k++)
+    for (int t = lu->lstart[k]; t < lu->lstart[k + 1]; t++) {
+      lu->xstart[t] = nx;
+      for (int s = lu->ustart[k]; s < lu->ustart[k + 1]; s++) {
+        lu->xtgt[nx] = lu->perm[lu->li[t]] * n + lu->perm[lu->uj[s]];
+        lu->xsrc[nx] = lu->uoff[s];
+        nx++;
+      }
+    }
+  lu->xstart[nl] = nx;
   free(g);
   free(done);
   free(p);
@@ -124,40 +155,48 @@ fail:
   return -1;
 }
 
-int exh_lu_factor(const exh_lu* lu, double* a) {
-  const int n = lu->n;
-  const int* perm = lu->perm;
+int exh_lu_factor(const exh_lu* lu, double* a, double* v) {
+  const int n = lu->n, nl = lu->lstart[n], nu = lu->ustart[n];
+  const int *xstart = lu->xstart, *xtgt = lu->xtgt, *xsrc = lu->xsrc, *loff = lu->loff;
+  const int* uoff = lu->uoff;
   for (int k = 0; k < n; k++) {
-    const int rk = perm[k] * n;
-    const double piv = a[rk + perm[k]];
+    const double piv = a[lu->doff[k]];
     if (!(fabs(piv) > 1e-300) || !isfinite(piv)) return -1;
     const double ipiv = 1.0 / piv;
+    /* row k of U is final once the pivots before k are eliminated: pack it */
+    for (int t = lu->ustart[k]; t < lu->ustart[k + 1]; t++) v[nl + t] = a[uoff[t]];
+    v[nl + nu + k] = ipiv;
     for (int t = lu->lstart[k]; t < lu->lstart[k + 1]; t++) {
-      const int ri = perm[lu->li[t]] * n;
-      const double l = (a[ri + perm[k]] *= ipiv);
+      const double l = (a[loff[t]] *= ipiv);
+      v[t] = l;
       if (l == 0.0) continue;
-      for (int s = lu->ustart[k]; s < lu->ustart[k + 1]; s++) {
-        const int cj = perm[lu->uj[s]];
-        a[ri + cj] -= l * a[rk + cj];
-      }
+      for (int x = xstart[t]; x < xstart[t + 1]; x++) a[xtgt[x]] -= l * a[xsrc[x]];
     }
   }
   return 0;
 }
 
-void exh_lu_solve(const exh_lu* lu, const double* a, double* x, double* z) {
+void exh_lu_solve(const exh_lu* lu, const double* v, double* x, double* z) {
   const int n = lu->n;
-  const int* perm = lu->perm;
-  for (int k = 0; k < n; k++) z[k] = x[perm[k]];
-  for (int k = 0; k < n; k++) {
-    const double zk = z[k];
-    if (zk == 0.0) continue;
-    for (int t = lu->lstart[k]; t < lu->lstart[k + 1]; t++) z[lu->li[t]] -= a[lu->loff[t]] * zk;
-  }
+  for (int k = 0; k < n; k++) z[k] = x[lu->perm[k]];
+  exh_lu_solve_pivoted(lu, v, z);
+  for (int k = 0; k < n; k++) x[lu->perm[k]] = z[k];
+}
+
+void exh_lu_solve_pivoted(const exh_lu* lu, const double* v, double* z) {
+  const int n = lu->n;
+  const int* li = lu->li;
+  const int* uj = lu->uj;
+  const double* lv = v;
+  const double* uv = v + lu->lstart[n];
+  const double* idg = uv + lu->ustart[n];
+  const int* lk = lu->lk;
+  const int nl = lu->lstart[n];
+  /* L entries in pivot order: z[lk[t]] is final when entry t reads it */
+  for (int t = 0; t < nl; t++) z[li[t]] -= lv[t] * z[lk[t]];
   for (int k = n - 1; k >= 0; k--) {
     double s = z[k];
-    for (int t = lu->ustart[k]; t < lu->ustart[k + 1]; t++) s -= a[lu->uoff[t]] * z[lu->uj[t]];
-    z[k] = s / a[lu->doff[k]];
+    for (int t = lu->ustart[k]; t < lu->ustart[k + 1]; t++) s -= uv[t] * z[uj[t]];
+    z[k] = s * idg[k];
   }
-  for (int k = 0; k < n; k++) x[perm[k]] = z[k];
 }

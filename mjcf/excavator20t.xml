@@ -80,8 +80,16 @@
 <mujoco model="excavator20t">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- 1 ms, implicitfast (Euler works too): the excahyd plugin refuses RK4 -->
-  <option timestep="0.001" integrator="implicitfast"/>
+  <!-- 1 ms, implicitfast (Euler gives bit-identical results here, the only velocity-dependent
+       forces being joint damping, and is 2 % cheaper, but attaching an Euler model into an
+       implicitfast scene warns of the conflict); the excahyd plugin refuses RK4.
+       The machine and the ground are one constraint island and only two bodies collide (with
+       the plane), so island discovery and the collision mid-phase are switched off: they find
+       nothing here and cost about 10 % of MuJoCo's share of the step. (A scene this model is
+       attached into keeps its own options.) -->
+  <option timestep="0.001" integrator="implicitfast">
+    <flag island="disable" midphase="disable"/>
+  </option>
 
   <extension>
     <plugin plugin="excahyd.hydraulics">
@@ -349,16 +357,22 @@ check MKswB in=R out=swB pcrack=0.02e6 prange=0.05e6 amax=3e-4 ;"/>
              like a spring of natural frequency about 1/timeconst = 100 rad/s (16 Hz), the
              vertical bounce of a 21.8 t machine on two 3.65 m x 0.6 m tracks over soil of
              subgrade modulus 5e7 N/m^3 [E] (stiffness 2.2e8 N/m); critically damped as soil is.
-             solimp: MuJoCo's defaults. Sinkage: 0.02 mm standing; at most 10.5 mm under 60 s of
-             random spool commands, while the machine rocks and lifts itself on the boom
-             (docs/models.md). -->
+             solimp: MuJoCo's defaults. priority 1: these parameters apply as given against the
+             ground or any scene surface (without it MuJoCo mixes the two geoms' solref, and the
+             ground's default 0.02 s made it 0.015 s). Sinkage: 0.03 mm standing; at most 6.2 mm
+             under 60 s of random spool commands, while the machine rocks and lifts itself on
+             the boom (docs/models.md). -->
         <default class="track">
           <geom type="capsule" contype="0" conaffinity="1" condim="3" friction="0.8"
-                solref="0.01 1" solimp="0.9 0.95 0.001"/>
+                priority="1" solref="0.01 1" solimp="0.9 0.95 0.001"/>
         </default>
-        <!-- bucket on the ground: steel on soil, friction 0.6 [E] -->
+        <!-- bucket on the ground: steel on soil, friction 0.6 [E]. The shell boxes are drawn as
+             they are (group 2, the yellow material; rgba back at MuJoCo's default so that the
+             material's colour shows), not doubled by visual copies: each geom costs MuJoCo's
+             kinematics and broad phase in every step. -->
         <default class="bucket_collision">
-          <geom type="box" contype="2" conaffinity="1" condim="3" friction="0.6"/>
+          <geom type="box" contype="2" conaffinity="1" condim="3" friction="0.6" group="2"
+                material="yellow" rgba="0.5 0.5 0.5 1"/>
         </default>
       </default>
       <!-- cylinders drawn as their pin-to-pin tendons -->
@@ -411,17 +425,16 @@ check MKswB in=R out=swB pcrack=0.02e6 prange=0.05e6 amax=3e-4 ;"/>
             material="dark"/>
       <geom name="swing_ring_visual" class="visual" type="cylinder" pos="0 0 1.0" size="0.9 0.05"
             material="steel"/>
-      <!-- Track contact: two capsules along each track, under the inner and the outer edge of
-           the shoes (radius 0.12 m [E], bottoms at z = 0), from idler to sprocket, 3.65 m [S].
-           On flat ground each touches at its two ends: 8 contact points at the corners of the
-           footprint, so the machine tips about the track ends (front, rear) and the outer shoe
-           edges (sideways) and rocks on the capsules' rounded ends; the whole length takes
-           contact with uneven ground or objects in a scene. -->
+      <!-- Track contact: one capsule along each track, under the outer edge of the shoes
+           (radius 0.12 m [E], bottom at z = 0), from idler to sprocket, 3.65 m [S]. On flat
+           ground each touches at its two ends: 4 contact points at the corners of the
+           footprint, which are the lines a rigid machine tips about: the track ends (front,
+           rear) and the outer shoe edges (sideways); it rocks on the capsules' rounded ends, and
+           the whole length takes contact with uneven ground or objects in a scene. (A second
+           capsule under each inner edge doubled the contacts, and with them MuJoCo's constraint
+           work, without moving a tipping line; the standing sinkage of the two layouts is the
+           same, 0.03 mm, docs/models.md.) -->
       <geom name="track_left_outer" class="track" fromto="-1.825 1.37 0.12 1.825 1.37 0.12"
-            size="0.12"/>
-      <geom name="track_left_inner" class="track" fromto="-1.825 1.01 0.12 1.825 1.01 0.12"
-            size="0.12"/>
-      <geom name="track_right_inner" class="track" fromto="-1.825 -1.01 0.12 1.825 -1.01 0.12"
             size="0.12"/>
       <geom name="track_right_outer" class="track" fromto="-1.825 -1.37 0.12 1.825 -1.37 0.12"
             size="0.12"/>
@@ -560,16 +573,6 @@ check MKswB in=R out=swB pcrack=0.02e6 prange=0.05e6 amax=3e-4 ;"/>
                     size="0.5 0.015 0.25"/>
               <geom name="bucket_side_right" class="bucket_collision" pos="0.65 -0.535 0.37"
                     size="0.5 0.015 0.25"/>
-              <geom name="bucket_back_visual" class="visual" type="box" pos="0.225 0 0.400"
-                    size="0.330 0.55 0.015" euler="0 -1.0122 0"/>
-              <geom name="bucket_bottom_visual" class="visual" type="box" pos="0.750 0 0.690"
-                    size="0.350 0.55 0.015" euler="0 -0.0286 0"/>
-              <geom name="bucket_floor_visual" class="visual" type="box" pos="1.300 0 0.350"
-                    size="0.403 0.55 0.015" euler="0 1.0517 0"/>
-              <geom name="bucket_side_left_visual" class="visual" type="box" pos="0.65 0.535 0.37"
-                    size="0.5 0.015 0.25"/>
-              <geom name="bucket_side_right_visual" class="visual" type="box"
-                    pos="0.65 -0.535 0.37" size="0.5 0.015 0.25"/>
               <geom name="teeth_visual" class="visual" type="capsule"
                     fromto="1.5 -0.55 0 1.5 0.55 0" size="0.03" material="steel"/>
               <site name="bucket_tip" pos="1.50 0 0"/>

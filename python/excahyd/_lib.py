@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import re
+from collections.abc import Iterator
 from functools import lru_cache
 from pathlib import Path
 
@@ -85,3 +87,24 @@ def register_plugin() -> None:
     _, lib = load()
     if not lib.exh_plugin_registered():
         raise ImportError("excahyd: the MuJoCo plugin 'excahyd.hydraulics' did not register")
+
+
+@contextlib.contextmanager
+def mujoco_profiler(on: bool) -> Iterator[None]:
+    """MuJoCo's built-in profiler on (as left) or off for the block. The Python bindings
+    install a timer callback (``mjcb_time``, set although ``mujoco.get_mjcb_time()`` says
+    None) at import: ``mj_step`` then reads the clock about 30 times a step (0.6-0.7 us on
+    the benchmark machine, a quarter of the rig's step), which a C host that sets no
+    callback does not do. Off, ``data.timer`` stays zero."""
+    import ctypes
+
+    import mujoco
+    lib = ctypes.CDLL(str(next(Path(mujoco.__file__).parent.glob("libmujoco.so*"))))
+    cb = ctypes.c_void_p.in_dll(lib, "mjcb_time")
+    saved = cb.value
+    if not on:
+        cb.value = None
+    try:
+        yield
+    finally:
+        cb.value = saved

@@ -4,7 +4,7 @@
 overrides applied to the netlist in its plugin config and with sensors added for what a run
 records: the plugin's signal sensor, the hinge and slide joints' positions and velocities,
 every body's pose and every site's position. ``run()`` steps it inside ``mujoco.rollout``
-(no Python in the loop) in chunks, between which it reports progress and switches the
+(no Python in the loop, MuJoCo's profiler clock off: ``_lib.mujoco_profiler``) in chunks, between which it reports progress and switches the
 payload, and returns a ``Result``.
 
 Instants: row i of a Result is the state at t_i = i h. The sensors are evaluated inside
@@ -28,6 +28,7 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
+from ._lib import mujoco_profiler
 from .circuit import Circuit, NetlistError
 from .machine import PLUGIN, actuator_elements, equilibrate, instances, model_path, section_drives
 from .scenario import Scenario, ScenarioError, Waveform, spool_to_command
@@ -387,7 +388,7 @@ class Simulation:
         i = 0
         for e in ends:
             self._set_payload(i * h)
-            with capture_warnings() as caught:
+            with capture_warnings() as caught, mujoco_profiler(False):
                 states, sdata = mujoco.rollout.rollout(m, d, state[None],
                                                        self.control[None, i:e])
             sens[i:e] = sdata[0]
