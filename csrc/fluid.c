@@ -79,17 +79,7 @@ double exh_fluid_beta(const exh_fluid* f, double p, double* dbeta) {
      * 2^32 Pa) and the top EXH_ETAB_BITS bits of its mantissa, so each segment spans
      * 1/16 of an octave and the interpolation error (relative, ~w^4/384) is below
      * 1e-7. No log, exp or pow on this path. */
-    uint64_t bits;
-    memcpy(&bits, &P, sizeof bits);
-    int e = (int)((bits >> 52) & 0x7ff) - 1023;
-    int k = (int)((bits >> (52 - EXH_ETAB_BITS)) & ((1u << EXH_ETAB_BITS) - 1));
-    const double* s = f->etab + 6 * ((e << EXH_ETAB_BITS) + k);
-    double t = (P - s[0]) * s[1], t2 = t * t, t3 = t2 * t;
-    double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2,
-           h11 = t3 - t2;
-    double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d11 = 3 * t2 - 2 * t;
-    *dbeta = (d00 * (s[2] - s[3]) + d10 * s[4] + d11 * s[5]) * s[1];
-    return h00 * s[2] + h10 * s[4] + h01 * s[3] + h11 * s[5];
+    return exh_etab_lookup(f->etab, P, dbeta);
   }
   return air_modulus(f, P, dbeta);
 }

@@ -43,21 +43,27 @@ double exh_fluid_beta(const exh_fluid* f, double p, double* dbeta_dp);
  * absolute) inlined into the node loop; every other case calls exh_fluid_beta. Identical
  * results. Cubic Hermite segment picked from the bits of P: its binary exponent and the top
  * EXH_ETAB_BITS bits of its mantissa (fluid.c). */
+/* The entrained-air modulus table's cubic Hermite segment for absolute pressure P (1 Pa <=
+ * P < 2^32 Pa), picked from the bits of P: its binary exponent and the top EXH_ETAB_BITS
+ * bits of its mantissa (fluid.c builds the table); derivative by P in *dbeta_dp. */
+static inline double exh_etab_lookup(const double* etab, double P, double* dbeta_dp) {
+  unsigned long long bits;
+  __builtin_memcpy(&bits, &P, sizeof bits);
+  int e = (int)((bits >> 52) & 0x7ff) - 1023;
+  int k = (int)((bits >> (52 - EXH_ETAB_BITS)) & ((1u << EXH_ETAB_BITS) - 1));
+  const double* s = etab + 6 * ((e << EXH_ETAB_BITS) + k);
+  double t = (P - s[0]) * s[1], t2 = t * t, t3 = t2 * t;
+  double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2,
+         h11 = t3 - t2;
+  double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d11 = 3 * t2 - 2 * t;
+  *dbeta_dp = (d00 * (s[2] - s[3]) + d10 * s[4] + d11 * s[5]) * s[1];
+  return h00 * s[2] + h10 * s[4] + h01 * s[3] + h11 * s[5];
+}
+/* exh_fluid_beta with the table path inlined (the node loop of every evaluation) */
 static inline double exh_fluid_beta_fast(const exh_fluid* f, double p, double* dbeta_dp) {
   double P = f->patm + p;
-  if (f->alpha > 0.0 && f->etab && P >= EXH_PABS_MIN && P < 0x1p32) {
-    unsigned long long bits;
-    __builtin_memcpy(&bits, &P, sizeof bits);
-    int e = (int)((bits >> 52) & 0x7ff) - 1023;
-    int k = (int)((bits >> (52 - EXH_ETAB_BITS)) & ((1u << EXH_ETAB_BITS) - 1));
-    const double* s = f->etab + 6 * ((e << EXH_ETAB_BITS) + k);
-    double t = (P - s[0]) * s[1], t2 = t * t, t3 = t2 * t;
-    double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2,
-           h11 = t3 - t2;
-    double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d11 = 3 * t2 - 2 * t;
-    *dbeta_dp = (d00 * (s[2] - s[3]) + d10 * s[4] + d11 * s[5]) * s[1];
-    return h00 * s[2] + h10 * s[4] + h01 * s[3] + h11 * s[5];
-  }
+  if (f->alpha > 0.0 && f->etab && P >= EXH_PABS_MIN && P < 0x1p32)
+    return exh_etab_lookup(f->etab, P, dbeta_dp);
   return exh_fluid_beta(f, p, dbeta_dp);
 }
 /* Orifice flow from a to b for pressure drop dp = pa - pb through area A: turbulent law with
