@@ -2,8 +2,8 @@
 from process start to the recording written (issue 4's measurement; target under 5 s).
 
 Each run is a fresh process (`excahyd run -o OUT`), timed from outside; the command itself
-prints its setup, stepping and recording times, and start-up (interpreter, imports) is the
-rest. A second series times `python -c "import excahyd"` alone. Medians of --runs.
+prints its setup, stepping and recording times and how long importing rerun took; start-up
+is the interpreter and all imports, rerun's included. A second series times `python -c "import excahyd"` alone. Medians of --runs.
 
     python benchmarks/cli_run.py [SCENARIO] [--runs 5]
 """
@@ -37,12 +37,12 @@ def one(scenario: list[str], folder: Path) -> dict[str, float]:
     if r.returncode != 0:
         sys.exit(f"excahyd run failed: {r.stderr}")
     head = r.stdout.splitlines()[0]
-    m = re.search(r"wall time ([0-9.]+) s: setup ([0-9.]+) s, stepping ([0-9.]+) s, "
-                  r"recording ([0-9.]+) s", r.stdout)
+    m = re.search(r"wall time ([0-9.]+) s: importing rerun ([0-9.]+) s, setup ([0-9.]+) s, "
+                  r"stepping ([0-9.]+) s, recording ([0-9.]+) s", r.stdout)
     sim = float(re.search(r": ([0-9.]+) s simulated", head).group(1))
-    inner, setup, step, rec = (float(x) for x in m.groups())
-    return {"total": total, "startup": total - inner, "setup": setup, "stepping": step,
-            "recording": rec, "other": inner - setup - step - rec, "simulated": sim,
+    inner, imp, setup, step, rec = (float(x) for x in m.groups())
+    return {"total": total, "startup": total - inner + imp, "setup": setup, "stepping": step,
+            "recording": rec, "other": inner - imp - setup - step - rec, "simulated": sim,
             "size": out.stat().st_size / 1e6}
 
 

@@ -20,7 +20,6 @@ import argparse
 import difflib
 import importlib
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -146,8 +145,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .simulate import Simulation
     from .summary import format_summary, summarize
     t_start = time.perf_counter()
-    # rerun takes most of a second to import: do it on the other core while the machine runs
-    threading.Thread(target=importlib.import_module, args=("rerun",), daemon=True).start()
     sc = load_scenario(args.scenario)
     overrides = [_keyvalue(s, "--set") for s in args.set]
     for k, _ in overrides:
@@ -161,6 +158,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     for p, what in ((out, "-o"), (args.csv, "--csv"), (args.plot, "--plot")):
         if p is not None and not Path(p).resolve().parent.is_dir():
             raise UsageError(f"{what} {p}: no such folder {Path(p).resolve().parent}")
+    # rerun is the slowest import (a third of a second or more): timed on its own, as start-up
+    # (imported on a second thread it slowed the stepping through the GIL by as much)
+    t_imp = time.perf_counter()
+    importlib.import_module("rerun")
+    t_imp = time.perf_counter() - t_imp
     sim = Simulation(sc, overrides, args.duration)
     for w in sim.warnings:
         print(f"excahyd: warning: {w}", file=sys.stderr)
@@ -188,8 +190,9 @@ def cmd_run(args: argparse.Namespace) -> int:
         plot_run(Path(args.plot), table, res.circuit, title=f"{sc.name}: {sc.description}")
     t_end = time.perf_counter()
     print(head)
-    print(f"wall time {t_end - t_start:.2f} s: setup {res.wall_setup:.2f} s, stepping "
-          f"{res.wall_sim:.2f} s, recording {t_end - t_rec:.2f} s")
+    print(f"wall time {t_end - t_start:.2f} s: importing rerun {t_imp:.2f} s, setup "
+          f"{res.wall_setup:.2f} s, stepping {res.wall_sim:.2f} s, recording "
+          f"{t_end - t_rec:.2f} s")
     print("\n".join(lines))
     print()
     size = out.stat().st_size / 1e6

@@ -474,7 +474,7 @@ class Simulation:
                               for b in self._bodies], axis=1)
         return Result(scenario=self.scenario, model=m, circuit=c,
                       time=np.arange(n + 1) * h, channels=channels,
-                      values=np.hstack([sens[:, np.array(cols[:nsens])], ctrl]),
+                      values=np.asfortranarray(np.hstack([sens[:, np.array(cols[:nsens])], ctrl])),
                       body_pos=body_pos, body_quat=body_quat,
                       site_pos=site_pos, wall_sim=wall, wall_setup=self.wall_setup,
                       groups=self.groups)
