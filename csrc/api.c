@@ -31,88 +31,157 @@ static char* sdup(const char* s) {
   return r;
 }
 
-EXH_API exh_model* exh_model_override(const exh_model* m, const char* key, const char* value,
-                                      char* err, int errlen) {
-  char dummy[8];
-  if (!err || errlen <= 0) {
-    err = dummy;
-    errlen = (int)sizeof dummy;
-  }
-  err[0] = 0;
-  if (!m || !key || !value) {
-    snprintf(err, (size_t)errlen, "override: no model, key or value");
-    return NULL;
-  }
+/* statement an override key "element.parameter" names: its element (or, for the unnamed
+ * fluid and solver statements, its type); -1 if none. *plen: length of the element part. */
+static int override_target(const exh_model* m, const char* key, size_t* plen) {
   const char* dot = strchr(key, '.');
-  if (!dot || dot == key || !dot[1] || strchr(dot + 1, '.')) {
-    snprintf(err, (size_t)errlen, "%s: override '%s': write element.parameter", m->source, key);
-    return NULL;
-  }
+  if (!dot || dot == key || !dot[1] || strchr(dot + 1, '.')) return -2;
   size_t L = (size_t)(dot - key);
+  *plen = L;
   int target = -1;
   for (int i = 1; i < m->nstmt; i++) {
     const exh_stmt* s = &m->stmt[i];
     const char* nm = s->name ? s->name : s->type;
     if (strlen(nm) == L && strncmp(nm, key, L) == 0) target = i;
   }
-  if (target < 0) {
-    snprintf(err, (size_t)errlen, "%s: override '%s': no element named '%.*s'", m->source, key,
-             (int)L, key);
+  return target;
+}
+
+static int is_unnamed_singleton(const char* key, size_t L) {
+  for (int t = 0; t < exh_ntypes; t++) {
+    const exh_type* ty = exh_types[t];
+    if ((ty->flags & (EXH_TFLUID | EXH_TSOLVER)) && strlen(ty->name) == L &&
+        strncmp(ty->name, key, L) == 0)
+      return 1;
+  }
+  return 0;
+}
+
+EXH_API exh_model* exh_model_override_many(const exh_model* m, const char* const* keys,
+                                           const char* const* values, int n, char* err,
+                                           int errlen) {
+  char dummy[8];
+  if (!err || errlen <= 0) {
+    err = dummy;
+    errlen = (int)sizeof dummy;
+  }
+  err[0] = 0;
+  if (!m || n < 0 || (n > 0 && (!keys || !values))) {
+    snprintf(err, (size_t)errlen, "override: no model, keys or values");
     return NULL;
   }
-  /* deep copy of the statements with the one value changed or added */
-  exh_stmt* st = (exh_stmt*)calloc((size_t)m->nstmt, sizeof(exh_stmt));
-  if (!st) goto oom;
-  for (int i = 0; i < m->nstmt; i++) {
-    const exh_stmt* s = &m->stmt[i];
+  /* every key names a statement: an element, or fluid / solver (added when absent) */
+  int nst = m->nstmt, added = 0;
+  int* target = (int*)calloc((size_t)n + 1, sizeof(int));
+  if (!target) goto oom;
+  for (int j = 0; j < n; j++) {
+    size_t L = 0;
+    if (!keys[j] || !values[j]) {
+      snprintf(err, (size_t)errlen, "override: no key or value");
+      free(target);
+      return NULL;
+    }
+    int t = override_target(m, keys[j], &L);
+    if (t == -2) {
+      snprintf(err, (size_t)errlen, "%s: override '%s': write element.parameter", m->source,
+               keys[j]);
+      free(target);
+      return NULL;
+    }
+    if (t < 0 && is_unnamed_singleton(keys[j], L)) {
+      for (int k = 0; k < j; k++)  /* one added statement per type */
+        if (target[k] >= m->nstmt && strncmp(keys[k], keys[j], L + 1) == 0) t = target[k];
+      if (t < 0) t = m->nstmt + added++;
+    }
+    if (t < 0) {
+      snprintf(err, (size_t)errlen, "%s: override '%s': no element named '%.*s'", m->source,
+               keys[j], (int)L, keys[j]);
+      free(target);
+      return NULL;
+    }
+    target[j] = t;
+  }
+  nst += added;
+  /* deep copy of the statements with the values changed or added */
+  exh_stmt* st = (exh_stmt*)calloc((size_t)nst, sizeof(exh_stmt));
+  if (!st) {
+    free(target);
+    goto oom;
+  }
+  for (int i = 0; i < nst; i++) {
     exh_stmt* d = &st[i];
-    d->line = s->line;
-    d->index = s->index;
-    d->type = sdup(s->type);
-    d->name = s->name ? sdup(s->name) : NULL;
-    int extra = i == target ? 1 : 0;
-    d->key = (char**)calloc((size_t)(s->nkv + extra), sizeof(char*));
-    d->val = (char**)calloc((size_t)(s->nkv + extra), sizeof(char*));
-    d->kvline = (int*)calloc((size_t)(s->nkv + extra), sizeof(int));
+    const exh_stmt* s = i < m->nstmt ? &m->stmt[i] : NULL;
+    int extra = 0;
+    for (int j = 0; j < n; j++) extra += target[j] == i;
+    int nkv = s ? s->nkv : 0;
+    if (s) {
+      d->line = s->line;
+      d->index = s->index;
+      d->type = sdup(s->type);
+      d->name = s->name ? sdup(s->name) : NULL;
+    } else { /* an added fluid or solver statement, after the last one */
+      const exh_stmt* last = &m->stmt[m->nstmt - 1];
+      const char* key = NULL;
+      for (int j = 0; j < n && !key; j++)
+        if (target[j] == i) key = keys[j];
+      d->line = last->line;
+      d->index = last->index + 1 + (i - m->nstmt);
+      d->type = (char*)malloc(strcspn(key, ".") + 1);
+      if (d->type) {
+        memcpy(d->type, key, strcspn(key, "."));
+        d->type[strcspn(key, ".")] = 0;
+      }
+    }
+    d->key = (char**)calloc((size_t)(nkv + extra) + 1, sizeof(char*));
+    d->val = (char**)calloc((size_t)(nkv + extra) + 1, sizeof(char*));
+    d->kvline = (int*)calloc((size_t)(nkv + extra) + 1, sizeof(int));
     if (!d->type || !d->key || !d->val || !d->kvline) {
       exh_free_stmts(st, i + 1);
+      free(target);
       goto oom;
     }
-    int found = 0;
-    for (int k = 0; k < s->nkv; k++) {
+    for (int k = 0; k < nkv; k++) {
       d->key[k] = sdup(s->key[k]);
-      int hit = i == target && strcmp(s->key[k], dot + 1) == 0;
-      d->val[k] = sdup(hit ? value : s->val[k]);
+      d->val[k] = sdup(s->val[k]);
       d->kvline[k] = s->kvline[k];
       d->nkv++;
-      found |= hit;
     }
-    if (i == target && !found) {
-      d->key[d->nkv] = sdup(dot + 1);
-      d->val[d->nkv] = sdup(value);
-      d->kvline[d->nkv] = s->line;
-      d->nkv++;
-    }
-  }
-  {
-    /* values may not contain whitespace: squeeze as the parser does */
-    exh_stmt* d = &st[target];
-    for (int k = 0; k < d->nkv; k++) {
+    for (int j = 0; j < n; j++) {
+      if (target[j] != i) continue;
+      const char* param = strchr(keys[j], '.') + 1;
+      int k = 0;
+      while (k < d->nkv && strcmp(d->key[k], param) != 0) k++;
+      if (k == d->nkv) { /* a parameter the statement did not give */
+        d->key[k] = sdup(param);
+        d->kvline[k] = d->line;
+        d->nkv++;
+      } else {
+        free(d->val[k]);
+      }
+      d->val[k] = sdup(values[j]);
+      /* values may not contain whitespace: squeeze as the parser does */
       char* v = d->val[k];
-      if (!v) {
-        exh_free_stmts(st, m->nstmt);
+      if (!d->key[k] || !v) {
+        exh_free_stmts(st, i + 1);
+        free(target);
         goto oom;
       }
       size_t o = 0;
-      for (size_t j = 0; v[j]; j++)
-        if (v[j] != ' ' && v[j] != '\t' && v[j] != '\n' && v[j] != '\r') v[o++] = v[j];
+      for (size_t c = 0; v[c]; c++)
+        if (v[c] != ' ' && v[c] != '\t' && v[c] != '\n' && v[c] != '\r') v[o++] = v[c];
       v[o] = 0;
     }
   }
-  return exh_build_model(st, m->nstmt, m->source, err, errlen);
+  free(target);
+  return exh_build_model(st, nst, m->source, err, errlen);
 oom:
   snprintf(err, (size_t)errlen, "out of memory");
   return NULL;
+}
+
+EXH_API exh_model* exh_model_override(const exh_model* m, const char* key, const char* value,
+                                      char* err, int errlen) {
+  return exh_model_override_many(m, &key, &value, 1, err, errlen);
 }
 
 EXH_API int exh_nstate(const exh_model* m) { return m->nstate; }

@@ -59,6 +59,12 @@ EXH_API void exh_model_free(exh_model* m);
  * result is a new model; the old one is untouched. NULL and err on failure. */
 EXH_API exh_model* exh_model_override(const exh_model* m, const char* key, const char* value,
                                       char* err, int errlen);
+/* Override several parameters together (checked once, so related values such as a relief's
+ * pcrack and pfull can move in any order); a fluid or solver key adds the statement when the
+ * netlist has none. Later keys win over earlier ones for the same parameter. */
+EXH_API exh_model* exh_model_override_many(const exh_model* m, const char* const* keys,
+                                           const char* const* values, int n, char* err,
+                                           int errlen);
 
 EXH_API int exh_nstate(const exh_model* m);    /* length of the state array */
 EXH_API int exh_ninput(const exh_model* m);    /* inputs the host sets (commands, motions, speeds) */

@@ -332,3 +332,21 @@ def test_duplicate_far_apart_names_first_use() -> None:
     msg = build_error(text)
     assert msg.startswith(f"<netlist>:{N_MANY + 4}: statement {N_MANY + 4} (orifice O7): ")
     assert "duplicate name 'O7' (statement 11 uses it)" in msg
+
+
+def test_overrides_apply_together_and_add_fluid_and_solver() -> None:
+    """Several overrides are applied together and checked once: a relief's pcrack can be
+    raised above its old pfull in either order; a fluid or solver key adds the statement a
+    netlist lacks; the last value given for a parameter wins."""
+    c = Circuit("excahyd 1\ntank T\nnode P V=1e-3\n"
+                "relief K in=P out=T pcrack=10e6 pfull=11e6 amax=1e-5\n")
+    for items in ([("K.pcrack", 12e6), ("K.pfull", 13e6)],
+                  [("K.pfull", 13e6), ("K.pcrack", 12e6)]):
+        d = c.overrides(items)
+        assert (d.param("K", "pcrack"), d.param("K", "pfull")) == (12e6, 13e6)
+    with pytest.raises(NetlistError, match="must exceed the cracking pressure"):
+        c.override("K.pcrack", 12e6)  # alone it contradicts pfull = 11e6
+    d = c.overrides([("fluid.rho", 900.0), ("solver.rtol", 1e-8), ("fluid.rho", 880.0)])
+    lines = d.netlist.splitlines()
+    assert "fluid rho=880.0" in lines and "solver rtol=1e-08" in lines
+    assert c.netlist.count("fluid") == 0  # the original is untouched

@@ -10,6 +10,18 @@ import numpy as np
 
 from ._lib import load
 
+ParamValue = float | str | Sequence[tuple[float, float]]
+
+
+def param_text(value: ParamValue) -> str:
+    """A parameter value as netlist text: numbers exactly (repr), tables ``[x:y,...]``,
+    strings as given."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, Iterable):
+        return "[" + ",".join(f"{float(x)!r}:{float(y)!r}" for x, y in value) + "]"
+    return repr(float(value))
+
 
 class NetlistError(ValueError):
     """A netlist was rejected; the message names file, line, statement, element and parameter."""
@@ -84,20 +96,23 @@ class Circuit:
             raise NetlistError(f"{p}: cannot read: {e.strerror}") from None
         return cls(text, str(p))
 
-    def override(self, key: str, value: float | str | Sequence[tuple[float, float]]) -> Circuit:
+    def override(self, key: str, value: ParamValue) -> Circuit:
         """A new circuit with one parameter changed: ``c.override("KP1.pcrack", 17e6)``.
 
         Tables are given as a list of (x, y) points or as netlist text ``[x:y, ...]``.
         """
+        return self.overrides([(key, value)])
+
+    def overrides(self, items: Sequence[tuple[str, ParamValue]]) -> Circuit:
+        """A new circuit with several parameters changed together and checked once, so that
+        related values (a relief's ``pcrack`` and ``pfull``) can move in any order; a
+        ``fluid.*`` or ``solver.*`` key adds that statement when the netlist has none."""
         ffi, lib = self._ffi, self._lib
-        if isinstance(value, str):
-            text = value
-        elif isinstance(value, Iterable):
-            text = "[" + ",".join(f"{float(x)!r}:{float(y)!r}" for x, y in value) + "]"
-        else:
-            text = repr(float(value))
+        keys = [ffi.new("char[]", k.encode()) for k, _ in items]
+        vals = [ffi.new("char[]", param_text(v).encode()) for _, v in items]
         err = ffi.new("char[]", 1024)
-        m = lib.exh_model_override(self._m, key.encode(), text.encode(), err, 1024)
+        m = lib.exh_model_override_many(self._m, ffi.new("char*[]", keys),
+                                        ffi.new("char*[]", vals), len(items), err, 1024)
         if m == ffi.NULL:
             raise NetlistError(ffi.string(err).decode())
         return Circuit("", self.source, _model=m)

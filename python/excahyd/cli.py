@@ -17,7 +17,6 @@ status 2; never a traceback.
 from __future__ import annotations
 
 import argparse
-import difflib
 import importlib
 import sys
 import time
@@ -27,6 +26,7 @@ import numpy as np
 
 from .circuit import Circuit, NetlistError
 from .models import circuit_names, circuit_path
+from .scenario import did_you_mean
 
 DEFAULT_SCENARIO = "dig_and_dump"
 DEFAULT_RRD = "excahyd-run.rrd"
@@ -43,11 +43,6 @@ def _keyvalue(text: str, what: str) -> tuple[str, str]:
     return k.strip(), v.strip()
 
 
-def _near(name: str, names: list[str]) -> str:
-    m = difflib.get_close_matches(name, names, n=3, cutoff=0.6)
-    return f" (did you mean {', '.join(m)}?)" if m else ""
-
-
 def _float(value: str, what: str) -> float:
     try:
         v = float(value)
@@ -62,16 +57,13 @@ def _float(value: str, what: str) -> float:
 
 def build_circuit(name: str, overrides: list[str]) -> Circuit:
     """Load a shipped circuit or netlist file and apply ``element.parameter=value`` overrides."""
-    from .simulate import override_parameter
+    from .simulate import override_parameters
     try:
         path = circuit_path(name)
     except FileNotFoundError as e:
         raise UsageError(str(e)) from None
-    c = Circuit.from_file(path)
-    for ov in overrides:
-        k, v = _keyvalue(ov, "--set")
-        c = override_parameter(c, k, v, f"--set '{ov}'")
-    return c
+    edits = [(*_keyvalue(ov, "--set"), f"--set '{ov}'") for ov in overrides]
+    return override_parameters(Circuit.from_file(path), edits)
 
 
 def cmd_circuit(args: argparse.Namespace) -> int:
@@ -80,7 +72,7 @@ def cmd_circuit(args: argparse.Namespace) -> int:
     for inp in args.input:
         k, v = _keyvalue(inp, "--input")
         if k not in c.input_names:
-            raise UsageError(f"--input '{inp}': no input '{k}'{_near(k, c.input_names)}; "
+            raise UsageError(f"--input '{inp}': no input '{k}'{did_you_mean(k, c.input_names)}; "
                              f"inputs: {', '.join(c.input_names)}")
         c.set(k, _float(v, f"--input {k}"))
     if not (args.dt > 0 and args.duration > 0):

@@ -107,6 +107,12 @@ def actuator_elements(model: mujoco.MjModel, instance: int,
     return out
 
 
+def geom_rgba(model: mujoco.MjModel, g: int) -> np.ndarray:
+    """A geom's colour (r, g, b, a in 0..1): its material's when it has one."""
+    k = model.geom_matid[g]
+    return model.mat_rgba[k] if k >= 0 else model.geom_rgba[g]
+
+
 def _instance(model: mujoco.MjModel, instance: int | None) -> int:
     ids = instances(model)
     if not ids:

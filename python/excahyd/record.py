@@ -22,7 +22,6 @@ once. ``read_table`` inverts the signal part: time plus one column a series.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +29,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from .machine import actuator_elements, instances
+from .machine import actuator_elements, geom_rgba, instances
 from .simulate import Result
 
 # quantities in the order a function's plots are shown
@@ -156,8 +155,7 @@ def _write_scene(rec, rr, res: Result, rows: np.ndarray, times, root: str) -> No
 
 
 def _rgba(m: mujoco.MjModel, g: int) -> list[int]:
-    c = m.mat_rgba[m.geom_matid[g]] if m.geom_matid[g] >= 0 else m.geom_rgba[g]
-    return [round(255 * float(x)) for x in c]
+    return [round(255 * float(x)) for x in geom_rgba(m, g)]
 
 
 def _geom_shape(rr, m: mujoco.MjModel, g: int):
@@ -209,8 +207,8 @@ def _write_cylinders(rec, rr, res: Result, rows: np.ndarray, times, root: str) -
         rod_pin = res.site_pos[rows, site_index[names[1]]]
         length = np.linalg.norm(rod_pin - base, axis=1, keepdims=True)
         u = (rod_pin - base) / np.maximum(length, 1e-9)
-        lmin = c.param(elem, "Lmin") if not math.isnan(c.param(elem, "Lmin")) else 0.0
-        barrel_len = np.minimum(length, 0.92 * lmin if lmin > 0 else 0.5 * length)
+        # Lmin: the retracted pin-to-pin length, which the plugin requires of every cylinder
+        barrel_len = np.minimum(length, 0.92 * c.param(elem, "Lmin"))
         ent = f"{root}/scene/cylinders/{_safe(name)}"
         for part, start, axis, span, radius, color in (
                 ("barrel", base, u, barrel_len, c.param(elem, "bore") / 2 + 0.02,

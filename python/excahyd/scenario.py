@@ -8,9 +8,10 @@ and spool commands are normalised to [-1, 1] of full stroke.
 
 from __future__ import annotations
 
+import difflib
 import math
 import tomllib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,7 +21,12 @@ import numpy as np
 from ._lib import plugin_library
 
 INTEGRATORS = ("euler", "implicit", "implicitfast")  # the plugin refuses RK4
-WAVEFORMS = ("step", "ramp", "sine", "table", "csv")
+
+
+def did_you_mean(name: str, names: Sequence[str]) -> str:
+    """`` (did you mean a, b?)`` for the near matches of a mistyped name, or ``""``."""
+    near = difflib.get_close_matches(name, list(names), n=3, cutoff=0.6)
+    return f" (did you mean {', '.join(near)}?)" if near else ""
 
 
 class ScenarioError(ValueError):
@@ -136,12 +142,9 @@ class _Checker:
         return ScenarioError(f"{self.path}: {key}: {msg}" if key else f"{self.path}: {msg}")
 
     def keys(self, table: Mapping[str, Any], allowed: set[str], where: str) -> None:
-        import difflib
         for k in table:
             if k not in allowed:
-                near = difflib.get_close_matches(k, sorted(allowed), n=2, cutoff=0.6)
-                hint = f" (did you mean {', '.join(near)}?)" if near else ""
-                raise self.fail(f"{where}{k}", f"unknown key{hint}; known: "
+                raise self.fail(f"{where}{k}", f"unknown key{did_you_mean(k, sorted(allowed))}; known: "
                                 f"{', '.join(sorted(allowed))}")
 
     def table(self, parent: Mapping[str, Any], key: str, where: str) -> Mapping[str, Any]:
@@ -302,6 +305,7 @@ _WAVE_KEYS = {
     "table": {"points"},
     "csv": {"file"},
 }
+WAVEFORMS = tuple(_WAVE_KEYS)
 
 
 def _waveform(ck: _Checker, spec: Mapping[str, Any], where: str, path: Path) -> Waveform:

@@ -30,8 +30,16 @@ import numpy as np
 
 from ._lib import mujoco_profiler
 from .circuit import Circuit, NetlistError
-from .machine import PLUGIN, actuator_elements, equilibrate, instances, model_path, section_drives
-from .scenario import Scenario, ScenarioError, Waveform, spool_to_command
+from .machine import (
+    PLUGIN,
+    actuator_elements,
+    equilibrate,
+    geom_rgba,
+    instances,
+    model_path,
+    section_drives,
+)
+from .scenario import Scenario, ScenarioError, Waveform, did_you_mean, spool_to_command
 
 
 class RunError(RuntimeError):
@@ -105,7 +113,7 @@ _QUANTITY = {"Pa": "pressure", "m^3/s": "flow", "m/s": "velocity", "N": "force",
              "m^3/rev": "displacement", "rad/s": "speed", "rad": "angle", "-": "state"}
 
 
-def _quantity(name: str, unit: str, etype: str | None) -> str:
+def _quantity(unit: str, etype: str | None) -> str:
     if unit == "m":
         return {"cylinder": "extension", "section": "spool"}.get(etype or "", "position")
     return _QUANTITY.get(unit, unit)
@@ -195,14 +203,6 @@ def _plugin_spec(spec: mujoco.MjSpec, where: str) -> Any:
         raise RunError(f"{where}: the model has {len(ps)} {PLUGIN} instances; a scenario "
                        "drives one circuit")
     return ps[0]
-
-
-def _format_value(value: Any) -> str:
-    if isinstance(value, str):
-        return value
-    if isinstance(value, list | tuple):
-        return "[" + ",".join(f"{float(x)!r}:{float(y)!r}" for x, y in value) + "]"
-    return repr(float(value))
 
 
 class Simulation:
@@ -348,10 +348,8 @@ class Simulation:
         for sec, w in sc.inputs.items():
             where = f"{sc.path}: inputs.{sec}"
             if sec not in sections:
-                import difflib
-                near = difflib.get_close_matches(sec, sections, n=2, cutoff=0.5)
-                hint = f" (did you mean {', '.join(near)}?)" if near else ""
-                raise ScenarioError(f"{where}: no valve section {sec!r}{hint}; sections: "
+                raise ScenarioError(f"{where}: no valve section {sec!r}"
+                                    f"{did_you_mean(sec, sections)}; sections: "
                                     f"{', '.join(sections)}")
             act = drives.get(sec)
             if act is None:
@@ -431,7 +429,6 @@ class Simulation:
         h = m.opt.timestep
         adr = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SENSOR, s): m.sensor_adr[s]
                for s in range(m.nsensor)}
-        ns = len(c.signal_names)
         a0 = adr["excahyd_run_signals"]
         channels: list[Channel] = []
         cols: list[np.ndarray] = []
@@ -439,9 +436,8 @@ class Simulation:
         for k, (name, unit) in enumerate(zip(c.signal_names, c.signal_units)):
             owner = name.rsplit(".", 1)[0]
             group = self.groups.get(owner, "solver" if owner == "solver" else "pumps")
-            channels.append(Channel(name, unit, group, _quantity(name, unit, types.get(owner))))
+            channels.append(Channel(name, unit, group, _quantity(unit, types.get(owner))))
             cols.append(a0 + k)
-        del ns
         for j in self._joints:
             jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)
             hinge = m.jnt_type[jid] == mujoco.mjtJoint.mjJNT_HINGE
@@ -498,7 +494,7 @@ def _replace_world_geoms(spec: mujoco.MjSpec, scene: Path) -> None:
     for g in range(sm.ngeom):
         if sm.geom_bodyid[g] != 0:
             continue
-        rgba = sm.mat_rgba[sm.geom_matid[g]] if sm.geom_matid[g] >= 0 else sm.geom_rgba[g]
+        rgba = geom_rgba(sm, g)
         spec.worldbody.add_geom(
             name=sm.geom(g).name, type=sm.geom_type[g], size=sm.geom_size[g],
             pos=sm.geom_pos[g], quat=sm.geom_quat[g], rgba=rgba, friction=sm.geom_friction[g],
@@ -509,48 +505,29 @@ def _replace_world_geoms(spec: mujoco.MjSpec, scene: Path) -> None:
 
 
 def override_parameters(c: Circuit, edits: Sequence[tuple[str, Any, str]]) -> Circuit:
-    """``c`` with every ``(element.parameter, value, where)`` applied together, then checked
-    once (so ``pcrack`` and ``pfull`` can be raised in either order); values are numbers,
-    table points or netlist text. A mistake is a RunError beginning with the ``where`` of the
-    edit it concerns, naming near matches."""
+    """``c`` with every ``(element.parameter, value, where)`` applied together and checked
+    once (``Circuit.overrides``); values are numbers, table points or netlist text. A
+    mistake is a RunError beginning with the ``where`` of the edit it concerns, naming near
+    matches."""
     if not edits:
         return c
-    lines = c.netlist.splitlines()
-    for key, value, where in edits:
+    for key, _, where in edits:
         elem, _, param = key.partition(".")
         if not param or not elem:
             raise RunError(f"{where}: write element.parameter=value")
         if elem not in c.element_names and elem not in ("fluid", "solver"):
-            import difflib
-            near = difflib.get_close_matches(elem, list(c.element_names), n=3, cutoff=0.6)
-            hint = f" (did you mean {', '.join(near)}?)" if near else ""
-            raise RunError(f"{where}: no element {elem!r} in the circuit{hint}")
-        text = "".join(_format_value(value).split())
-        if not text:
-            raise RunError(f"{where}: no value")
-        for i, line in enumerate(lines):
-            words = line.split()
-            if words and (words[0] == elem if elem in ("fluid", "solver") else
-                          len(words) > 1 and words[1] == elem and words[0] not in ("excahyd",)):
-                kept = [w for w in words if not w.startswith(param + "=")]
-                lines[i] = " ".join([*kept, f"{param}={text}"])
-                break
-        else:
-            lines.append(f"{elem} {param}={text}")
+            raise RunError(f"{where}: no element {elem!r} in the circuit"
+                           f"{did_you_mean(elem, c.element_names)}")
     try:
-        return Circuit("\n".join(lines) + "\n", "overrides")
+        return c.overrides([(k, v) for k, v, _ in edits])
     except NetlistError as e:
-        # the normalised netlist's line means little to a user: the statement, element and
-        # parameter do, and the edit they point at
+        # the netlist's source and line mean little to a user who typed --set: the
+        # statement, element and parameter do, and the edit they point at
         msg = re.sub(r"^.*?:\d+: (?=statement)", "", str(e), count=1)
+
         def names_elem(k: str) -> bool:  # "(relief KP1)" or "(fluid)"
             return re.search(rf"\((?:\w+ )?{re.escape(k.partition('.')[0])}\)", msg) is not None
         named = [w for k, _, w in edits
                  if names_elem(k) and f"'{k.partition('.')[2]}'" in msg]
         wheres = named[:1] or [w for k, _, w in edits if names_elem(k)][:1]
         raise RunError(f"{wheres[0] if wheres else 'parameter overrides'}: {msg}") from None
-
-
-def override_parameter(c: Circuit, key: str, value: Any, where: str) -> Circuit:
-    """``c`` with one ``element.parameter`` set (see ``override_parameters``)."""
-    return override_parameters(c, [(key, value, where)])
