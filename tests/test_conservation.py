@@ -296,7 +296,8 @@ def test_interleaved_circuits_identical() -> None:
 def test_state_get_set_replays_trajectory() -> None:
     """Saving the state and setting it back (into the same or a fresh Circuit) reproduces the
     continuation bit for bit: the state array holds everything (inputs, pressures, spools,
-    accumulators, counters), and SDIRK2 is a one-step scheme with no history."""
+    accumulators, counters, and the stage-1 predictor's one step of history: the last step's
+    change), so nothing outside it carries over."""
     a = excahyd.Circuit(NET.format(rtol=1e-7))
     for k in range(600):
         _script(a, k)
