@@ -255,10 +255,13 @@ EXH_API double exh_bulk_modulus(const exh_model* m, double p, double* dEdp) {
 
 EXH_API int exh_state_part(const exh_model* m, int part, int* offset) {
   if (!m || !offset) return -1;
-  const int off[6] = {m->off_u, m->off_y, m->off_a, m->off_d, m->off_stat, m->off_jac};
-  if (part < 0 || part > 5) return -1;
+  const int off[7] = {m->off_u, m->off_y, m->off_a, m->off_d, m->off_stat, m->off_jac,
+                      m->off_hist};
+  const int len[7] = {m->ninput, m->ny, m->nacc, m->nd, EXH_ST_COUNT, 2 + m->lu.nnz,
+                      2 + m->ny};
+  if (part < 0 || part > 6) return -1;
   *offset = off[part];
-  return (part < 5 ? off[part + 1] : m->nstate) - off[part];
+  return len[part];
 }
 
 EXH_API void exh_state_init(const exh_model* m, double* state) {
@@ -308,7 +311,6 @@ EXH_API int exh_set_pressure(const exh_model* m, double* state, int node, double
       p < -m->fluid.patm)
     return -1;
   state[m->off_y + m->node[node].yi] = p;
-  state[m->off_hist] = 0.0; /* the next step does not continue the last one */
   return 0;
 }
 
@@ -324,9 +326,7 @@ EXH_API void exh_signals(const exh_model* m, exh_work* w, const double* state, d
 EXH_API double exh_actuator_output(const exh_model* m, exh_work* w, const double* state,
                                    int element) {
   if (!m || element < 0 || element >= m->nelem) return 0.0;
-  const double* y = state + m->off_y;
-  for (int i = 0; i < m->nnode; i++)
-    w->pn[i] = m->node[i].yi >= 0 ? y[m->node[i].yi] : m->node[i].ptank;
+  exh_node_pressures(m, state + m->off_y, w->pn);
   return exh_actuator_force(&m->elem[element], w->pn, state + m->off_u, state + m->off_d);
 }
 

@@ -46,11 +46,9 @@ EXH_INLINE double path(exh_ctx* c, int a, int b, double cd, double A, const int 
   }
   double q = exh_orifice(fl, cd, A, dp, &dqdp, &dqda);
   exh_flow(c, a, b, q);
-  if (c->J) {
-    exh_jflow(c, a, b, exh_py(c, a), dqdp);
-    exh_jflow(c, a, b, exh_py(c, b), -dqdp);
-    for (int i = 0; i < 3; i++) exh_jflow(c, a, b, k[i], dqda * dA[i]);
-  }
+  exh_jflow(c, a, b, exh_py(c, a), dqdp);
+  exh_jflow(c, a, b, exh_py(c, b), -dqdp);
+  for (int i = 0; i < 3; i++) exh_jflow(c, a, b, k[i], dqda * dA[i]);
   return q;
 }
 static const int NOK[3] = {-1, -1, -1};
@@ -1006,12 +1004,11 @@ static void cylinder_init(const exh_model* m, const exh_elem* e, double* u, doub
   u[e->u0] = e->par[CY_X0];
   u[e->u0 + 1] = 0.0;
 }
-/* friction (Simscape Cylinder Friction form) */
 /* friction (Simscape Cylinder Friction form); mm: [v, breakaway factor, tanh(v/vth)], the
  * velocity terms, recomputed only when v changes (the velocity is an input, constant over a
  * step, and evaluations come many a step) */
 static double cyl_friction_m(const exh_elem* e, double pA, double pB, double v, double* mm) {
-  if (mm[0] != v) { /* NaN: empty */
+  if (memcmp(&mm[0], &v, sizeof v) != 0) { /* bit for bit (-0 is not +0); NaN: empty */
     mm[0] = v;
     mm[1] = 1.0 + (e->par[CY_KBRK] - 1.0) * exp(-fabs(v) / e->par[CY_VBRK]);
     mm[2] = tanh(v / e->par[CY_VTH]);

@@ -110,7 +110,8 @@ EXH_API double exh_get_input(const exh_model* m, const double* state, int i);
 EXH_API int exh_set_pressure(const exh_model* m, double* state, int node, double p);
 /* Where the parts of the state array lie: part 0 inputs, 1 dynamic states (node
  * pressures, spool travels, pump displacements, poppets), 2 energy accumulators,
- * 3 discrete states (brake timers), 4 solver counters, 5 the kept iteration matrix.
+ * 3 discrete states (brake timers), 4 solver counters, 5 the kept iteration matrix,
+ * 6 the last step's change (the stage-1 predictor's history).
  * Returns the part's length and its offset in *offset; -1 for an unknown part. */
 EXH_API int exh_state_part(const exh_model* m, int part, int* offset);
 

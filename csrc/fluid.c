@@ -1,8 +1,7 @@
-/* Fluid properties, the orifice law and small pure helpers. */
+/* Fluid properties: the effective bulk modulus and its table, tables of points. (The orifice
+ * law and the smooth ramp are inline in internal.h: the inner loop of every evaluation.) */
 #include <math.h>
-#include <stdint.h>
 #include <stdlib.h>
-#include <string.h>
 
 #include "internal.h"
 

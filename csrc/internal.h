@@ -39,10 +39,6 @@ double* exh_fluid_table(const exh_fluid* f);
 double exh_fluid_beta(const exh_fluid* f, double p, double* dbeta_dp);
 /* absolute pressure floor inside the entrained-air formula, Pa */
 #define EXH_PABS_MIN 1.0
-/* The same, with the table's segment (the common case: alpha > 0, 1 Pa <= P < 2^32 Pa
- * absolute) inlined into the node loop; every other case calls exh_fluid_beta. Identical
- * results. Cubic Hermite segment picked from the bits of P: its binary exponent and the top
- * EXH_ETAB_BITS bits of its mantissa (fluid.c). */
 /* The entrained-air modulus table's cubic Hermite segment for absolute pressure P (1 Pa <=
  * P < 2^32 Pa), picked from the bits of P: its binary exponent and the top EXH_ETAB_BITS
  * bits of its mantissa (fluid.c builds the table); derivative by P in *dbeta_dp. */
@@ -323,7 +319,7 @@ struct exh_work_ {
                       pure function of the inputs, so results never depend on it [3 nelem] */
   double* f;       /* rates of y [n] */
   double* yn;      /* y at the start of the substep [n] */
-  double* yg;      /* y at the TR stage [n] */
+  double* yg;      /* Y1, the first stage's solution [n] */
   double* rhs;     /* right-hand side of a stage [n] */
   double* dy;      /* Newton increment [n] */
   double* dyp;     /* the previous Newton increment [n] */
@@ -382,6 +378,11 @@ static inline void exh_jflow(exh_ctx* c, int a, int b, int col, double dq) {
 }
 /* y index of a node's pressure, -1 for a tank */
 static inline int exh_py(const exh_ctx* c, int node) { return c->m->node_yi[node]; }
+/* every node's pressure from the dynamic states y (a tank's own pressure for tanks) */
+static inline void exh_node_pressures(const exh_model* m, const double* y, double* pn) {
+  const int* yi = m->node_yi;
+  for (int i = 0; i < m->nnode; i++) pn[i] = yi[i] >= 0 ? y[yi[i]] : m->node_ptank[i];
+}
 
 /* ---- build (model.c) ------------------------------------------------------ */
 struct exh_model_build_ {
@@ -426,7 +427,6 @@ void exh_lu_free(exh_lu* lu);
 /* factor the dense a in place and pack the factors into v: [L entries, U entries, 1/pivots],
  * lu->nnz values; 0, or -1 for a pivot that is not clearly nonzero */
 int exh_lu_factor(const exh_lu* lu, double* a, double* v);
-void exh_lu_solve(const exh_lu* lu, const double* v, double* x, double* tmp);
 /* the same on a right-hand side already in pivot order, z[k] = x[perm[k]], in place */
 void exh_lu_solve_pivoted(const exh_lu* lu, const double* v, double* z);
 

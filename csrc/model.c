@@ -546,11 +546,14 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
       m->yscale[e->y0 + k] = sc;
     }
   }
-  /* these absolute tolerances belong to the default rtol (1e-6); a tighter rtol tightens them
-   * in proportion (else the 1 Pa floor would cap the accuracy of a tight rtol: at h = 1e-6
-   * s and rtol = 1e-12 it bounded the error at 1e-8 of the pressure) */
-  if (m->rtol < 1e-6)
-    for (int i = 0; i < m->ny; i++) m->yscale[i] *= m->rtol / 1e-6;
+  /* these absolute tolerances belong to the default rtol (the solver table's); a tighter
+   * rtol tightens them in proportion (else the 1 Pa floor would cap the accuracy of a tight
+   * rtol: at h = 1e-6 s and rtol = 1e-12 it bounded the error at 1e-8 of the pressure) */
+  {
+    const double rtol0 = find_type("solver")->params[0].def;
+    if (m->rtol < rtol0)
+      for (int i = 0; i < m->ny; i++) m->yscale[i] *= m->rtol / rtol0;
+  }
   m->netlist = normalise(st, nst);
   if (!m->netlist) goto oom;
   /* Jacobian structure: evaluate in pattern mode at the initial state */

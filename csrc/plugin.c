@@ -393,10 +393,8 @@ static void compute_cb(const mjModel* m, mjData* d, int instance, int capability
   double* st = d->plugin_state + m->plugin_stateadr[instance];
   if (capability_bit & mjPLUGIN_ACTUATOR) {
     /* node pressures once for all actuators (exh_actuator_output fills them per call) */
-    const double* y = st + em->off_y;
     double* pn = pd->work->pn;
-    for (int i = 0; i < em->nnode; i++)
-      pn[i] = em->node[i].yi >= 0 ? y[em->node[i].yi] : em->node[i].ptank;
+    exh_node_pressures(em, st + em->off_y, pn);
     for (int k = 0; k < pd->nbind; k++) {
       int out = m->actuator_outadr[pd->act[k]];
       /* forces see the current motion (advance overwrites both inputs) */

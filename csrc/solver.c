@@ -11,10 +11,12 @@
  * numerical damping (docs/numerics.md), but both of its stages are L-stable: the
  * first stage is a backward Euler step, monotone on stiff decays, where TR-BDF2's
  * trapezoidal stage reflects a stiff mode (R_TR(-inf) = -1) and can throw a stiff
- * node far below vapour pressure before its BDF2 stage corrects it. One step (no
- * history), so a state can be set at any time. Both stages share the iteration
- * matrix M = I - gamma h J, factored at the start of each substep (J at y_n) and
- * refreshed when Newton contracts slowly. Accumulators (energies, volumes) are
+ * node far below vapour pressure before its BDF2 stage corrects it. One step: the state
+ * at an instant defines what follows (stage 1's starting guess uses the last step's
+ * change, kept in the state with a fingerprint of the states it ended in), so a state
+ * can be set at any time. Both stages share the iteration matrix M = I - gamma h J,
+ * kept in the state across quiet steps, else formed at the first substep's starting
+ * guess, and refreshed when Newton contracts slowly. Accumulators (energies, volumes) are
  * integrated by the same stage weights from their rates at Y1 and Y2, so every
  * balance that holds pointwise holds for the accumulators too.
  */
@@ -45,8 +47,7 @@ exh_work* exh_work_new(const exh_model* m) {
   w->n = n;
   int nz = m->lu.nnz > 0 ? m->lu.nnz : 1; /* 0 while the model is being built */
   size_t total = (size_t)4 * (size_t)nn + (size_t)n * (size_t)n + (size_t)nz +
-                 (size_t)8 * (size_t)n + (size_t)4 * (size_t)na +
-                 (size_t)(m->nsignal > 0 ? m->nsignal : 1) + (size_t)3 * (size_t)m->nelem;
+                 (size_t)8 * (size_t)n + (size_t)4 * (size_t)na + (size_t)3 * (size_t)m->nelem;
   double* p = (double*)calloc_lines(total * sizeof(double));
   if (!p) {
     free(w);
@@ -86,7 +87,7 @@ void exh_eval(const exh_model* m, exh_work* w, const double* u, const double* y,
               double* arate, double* sig) {
   const int nn = m->nnode;
   const int* yi = m->node_yi;
-  for (int i = 0; i < nn; i++) w->pn[i] = yi[i] >= 0 ? y[yi[i]] : m->node_ptank[i];
+  exh_node_pressures(m, y, w->pn);
   memset(w->q, 0, sizeof(double) * (size_t)nn);
   memset(w->dvol, 0, sizeof(double) * (size_t)nn);
   memcpy(w->vol, m->node_vfix, sizeof(double) * (size_t)nn);
@@ -177,6 +178,18 @@ static int factor_at(const exh_model* m, exh_work* w, const double* u, const dou
   return rc;
 }
 
+/* A fingerprint of the dynamic states' bits (FNV-1a), as a double in [1, 2^53]: the stage-1
+ * predictor's history is used only by the step that continues the state it was left with. */
+static double fingerprint(const double* y, int n) {
+  unsigned long long hsh = 1469598103934665603ull;
+  for (int i = 0; i < n; i++) {
+    unsigned long long b;
+    memcpy(&b, &y[i], sizeof b);
+    hsh = (hsh ^ b) * 1099511628211ull;
+  }
+  return (double)(hsh >> 11) + 1.0;
+}
+
 /* Load the kept iteration matrix if it was formed for this dh; 1 when loaded. */
 static int load_kept(const exh_model* m, exh_work* w, double dh) {
   const double* js = w->jst;
@@ -185,13 +198,14 @@ static int load_kept(const exh_model* m, exh_work* w, double dh) {
   return 1;
 }
 
-/* Solve Y - dh f(Y) = rhs by Newton with the factored matrix in w->J. Y holds
+/* Solve Y - dh f(Y) = rhs by Newton with the factored matrix in w->lu. Y holds
  * the guess on entry. The matrix is kept while the iteration contracts fast
  * (simplified Newton) and refreshed at the current iterate when the
  * contraction rate exceeds 0.2 (orifices passing from laminar to turbulent
  * change their conductance by orders of magnitude). Leaves the accumulator
- * rates of the last evaluation in g. have_f: w->f and g already hold f(Y) at
- * time s (from the Jacobian evaluation). Returns 0, -1 (no convergence) or -2
+ * rates of the last evaluation in g. have_f: 1 when w->f and g already hold f(Y) at
+ * time s (from the Jacobian evaluation), 2 when w->f holds an estimate of it (stage 2's
+ * K1, no accumulator rates). Returns 0, -1 (no convergence) or -2
  * (converged to a pressure below absolute vacuum). */
 static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, double s,
                   double dh, double* g, int have_f) {
@@ -199,7 +213,8 @@ static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, d
   double prev = HUGE_VAL;
   int refreshes = 0;
   const int estimated = have_f == 2; /* w->f is an estimate: no convergence before an eval */
-  for (int it = 0; it < m->maxiter; it++) {
+  /* stage 2's estimated first iteration cannot converge: it does not count against maxiter */
+  for (int it = 0; it < m->maxiter + estimated; it++) {
     if (!have_f) exh_eval(m, w, u, Y, NULL, w->ds, s, w->f, NULL, 0, g, NULL);
     have_f = 0;
     if (!(estimated && it == 0)) w->iters++; /* iterations that evaluated f (or took it from
@@ -368,11 +383,12 @@ int exh_step(const exh_model* m, exh_work* w, double* state, double h) {
   w->be = 0;
   w->jst = state + m->off_jac;
   w->ds = state + m->off_d;
-  /* the predictor only when this step continues the last one with the same h (a reset
-   * or exh_set_pressure clears the flag) */
+  /* the predictor only when this step continues the last one with the same h: the state
+   * must be the one the last step ended in, bit for bit (a reset, exh_set_pressure or any
+   * other edit of the states makes the fingerprint differ) */
   double* hist = state + m->off_hist;
   w->h = h;
-  w->pred = hist[0] == 1.0 && hist[1] == h;
+  w->pred = hist[0] == fingerprint(y, m->ny) && hist[1] == h;
   w->dlast = hist + 2;
   int rc = 0;
   const int ns = m->substeps;
@@ -403,7 +419,7 @@ int exh_step(const exh_model* m, exh_work* w, double* state, double h) {
   if (w->iters > 2 * w->subs) w->jst[0] = 0.0;
   w->jst = NULL;
   w->pred = 0;
-  hist[0] = rc >= 0 ? 1.0 : 0.0;
+  hist[0] = rc >= 0 ? fingerprint(y, m->ny) : 0.0;
   hist[1] = h;
   for (int i = 0; i < m->ny; i++) hist[2 + i] = y[i] - w->ystart[i];
   st[EXH_ST_ITER] = w->iters;

@@ -176,13 +176,6 @@ int exh_lu_factor(const exh_lu* lu, double* a, double* v) {
   return 0;
 }
 
-void exh_lu_solve(const exh_lu* lu, const double* v, double* x, double* z) {
-  const int n = lu->n;
-  for (int k = 0; k < n; k++) z[k] = x[lu->perm[k]];
-  exh_lu_solve_pivoted(lu, v, z);
-  for (int k = 0; k < n; k++) x[lu->perm[k]] = z[k];
-}
-
 void exh_lu_solve_pivoted(const exh_lu* lu, const double* v, double* z) {
   const int n = lu->n;
   const int* li = lu->li;

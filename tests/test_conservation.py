@@ -320,3 +320,40 @@ def test_state_get_set_replays_trajectory() -> None:
         assert fresh.state.tobytes() == first[i].tobytes(), k
     # signals follow the state: the same numbers from both objects
     assert a.read(a.signal_names).tobytes() == fresh.read(fresh.signal_names).tobytes()
+
+
+def test_state_parts_tile_the_state() -> None:
+    """Circuit.state_part: the parts lie one after another and cover the state exactly."""
+    c = excahyd.Circuit(NET.format(rtol=1e-7))
+    parts = sorted((c.state_part(p) for p in c.STATE_PARTS), key=lambda s: s.start)
+    assert parts[0].start == 0 and parts[-1].stop == len(c.state)
+    assert all(a.stop == b.start for a, b in itertools.pairwise(parts))
+    assert c.state_part("counters").stop - c.state_part("counters").start == 6
+
+
+def test_an_edited_state_does_not_use_the_last_steps_trend() -> None:
+    """The stage-1 predictor uses the last step's change only when the states are exactly
+    those that step ended in: a pressure edited straight in the state array (not through
+    set_pressure) steps the same, bit for bit, as the same state with its history wiped.
+    (With the old validity flag instead of the fingerprint, the two differ by 5e-5 Pa.)"""
+    a = excahyd.Circuit(NET.format(rtol=1e-7))
+    for k in range(300):
+        _script(a, k)
+        a.step(DT_DET)
+    s = a.state
+    y = a.state_part("dynamic")
+    # the first node's pressure +10 Pa: small, so that Newton converges at the first attempt
+    # from either starting guess and the guess shows in the bits (a large jump splits the
+    # substep, and split substeps never use the predictor)
+    s[y.start] += 10.0
+    wiped = s.copy()
+    wiped[a.state_part("history")] = 0.0
+    a.state = s
+    b = excahyd.Circuit(NET.format(rtol=1e-7))
+    b.state = wiped
+    for k in range(300, 310):
+        _script(a, k)
+        a.step(DT_DET)
+        _script(b, k)
+        b.step(DT_DET)
+    assert a.state.tobytes() == b.state.tobytes()

@@ -223,13 +223,14 @@ class Circuit:
         self._state[:] = s
         self._fresh = False
 
-    STATE_PARTS = ("inputs", "dynamic", "accumulators", "discrete", "counters", "matrix")
+    STATE_PARTS = ("inputs", "dynamic", "accumulators", "discrete", "counters", "matrix",
+                   "history")
 
     def state_part(self, part: str) -> slice:
         """Where a part of the state vector lies: ``inputs``, ``dynamic`` (pressures, spool
         travels, pump displacements, poppets), ``accumulators`` (energies, volumes),
         ``discrete`` (brake timers), ``counters`` (solver), ``matrix`` (kept iteration
-        matrix)."""
+        matrix), ``history`` (the last step's change, for the stage-1 predictor)."""
         off = self._ffi.new("int*")
         n = self._lib.exh_state_part(self._m, self.STATE_PARTS.index(part), off)
         return slice(off[0], off[0] + n)
