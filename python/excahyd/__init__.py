@@ -10,6 +10,7 @@ from __future__ import annotations
 from ._lib import header_path, plugin_library, register_plugin
 from .circuit import Circuit, NetlistError
 from .machine import equilibrate, load_model, model_path, read_signals, signal_names
+from .models import circuit_path
 
 __version__ = "0.1.0"
 
@@ -17,6 +18,7 @@ __all__ = [
     "Circuit",
     "NetlistError",
     "__version__",
+    "circuit_path",
     "equilibrate",
     "header_path",
     "load_model",

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import sys
 import time
 from pathlib import Path
@@ -240,15 +241,19 @@ def cmd_compare(args: argparse.Namespace) -> int:
         xa, xb = a.values[ia, k], b.values[ib, bi[n]]
         d = np.abs(xb - xa)
         i = int(np.argmax(d))
-        span = float(np.ptp(xa)) or max(float(np.max(np.abs(xa))), 1e-300)
-        rows.append((float(d[i]) / span, n, a.units[k], float(d[i]), float(common[i]) / 1e9))
+        # relative to the larger of the two ranges; a series constant in both has none
+        span = max(float(np.ptp(xa)), float(np.ptp(xb)))
+        rel = float(d[i]) / span if span > 0 else (math.inf if d[i] > 0 else 0.0)
+        rows.append((rel, n, a.units[k], float(d[i]), float(common[i]) / 1e9))
     rows.sort(key=lambda r: -r[0])
     only_a = sorted(set(a.names) - set(b.names))
     only_b = sorted(set(b.names) - set(a.names))
     print(f"{args.a} vs {args.b}: {len(common)} common instants, {len(rows)} common series")
-    print("largest differences (|B - A| at its worst instant; relative to A's range):")
+    print("largest differences (|B - A| at its worst instant; relative to the larger range of "
+          "the two):")
     for rel, n, unit, d, t in rows[:args.top]:
-        print(f"  {n:24s} {d:12.5g} {unit:8s} at {t:8.3f} s   {rel:9.2e} of range")
+        of = f"{rel:9.2e} of range" if math.isfinite(rel) else "(constant in both, differ)"
+        print(f"  {n:24s} {d:12.5g} {unit:8s} at {t:8.3f} s   {of}")
     if only_a:
         print(f"only in {args.a}: {', '.join(only_a[:10])}{' ...' if len(only_a) > 10 else ''}")
     if only_b:
