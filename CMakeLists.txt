@@ -28,11 +28,28 @@ set_target_properties(mujoco PROPERTIES
   IMPORTED_LOCATION "${MUJOCO_LIB}"
   INTERFACE_INCLUDE_DIRECTORIES "${MUJOCO_DIR}/include")
 
+# the component library: one file per family of element types, and their registry
+set(EXH_ELEMENTS
+  csrc/elements/statements.c csrc/elements/valves.c csrc/elements/directional.c
+  csrc/elements/pumps.c csrc/elements/actuators.c csrc/elements/registry.c)
 set(EXH_SOURCES
-  csrc/fluid.c csrc/elements.c csrc/netlist.c csrc/model.c csrc/solver.c
+  csrc/fluid.c ${EXH_ELEMENTS} csrc/netlist.c csrc/model.c csrc/solver.c
   csrc/sparse.c csrc/api.c csrc/loadcheck.c csrc/plugin.c)
 
-add_library(excahyd SHARED ${EXH_SOURCES})
+# A build with extra element types (a contributor's family file, or the test of adding a
+# type): EXCAHYD_EXTRA_FAMILIES lists family files, EXCAHYD_EXTRA_TYPES their type names;
+# the registry appends them after the shipped types.
+set(EXCAHYD_EXTRA_FAMILIES "" CACHE STRING "extra element family source files")
+set(EXCAHYD_EXTRA_TYPES "" CACHE STRING "names of the element types they declare")
+
+add_library(excahyd SHARED ${EXH_SOURCES} ${EXCAHYD_EXTRA_FAMILIES})
+if(EXCAHYD_EXTRA_TYPES)
+  list(TRANSFORM EXCAHYD_EXTRA_TYPES PREPEND "X(")
+  list(TRANSFORM EXCAHYD_EXTRA_TYPES APPEND ")")
+  list(JOIN EXCAHYD_EXTRA_TYPES " " EXH_EXTRA_LIST)
+  set_source_files_properties(csrc/elements/registry.c PROPERTIES
+    COMPILE_DEFINITIONS "EXH_EXTRA_TYPES(X)=${EXH_EXTRA_LIST}")
+endif()
 target_include_directories(excahyd PRIVATE csrc)
 target_compile_options(excahyd PRIVATE -O3 -fno-math-errno -Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers -fvisibility=hidden)
 target_link_libraries(excahyd PRIVATE mujoco m)

@@ -62,7 +62,8 @@ def build_driver(out_dir: Path | None = None, engine_src: Path | None = None) ->
         cmd = [cc, *common, f"-I{inc}", str(HERE / "step_cost.c"), "-o", str(exe), str(lib),
                f"-Wl,-rpath,{lib.parent}", f"-Wl,-rpath,{mjdir}", "-lm"]
     else:
-        src = sorted(str(p) for p in Path(engine_src).glob("*.c"))
+        src = sorted(str(p) for pattern in ("*.c", "elements/*.c")
+                     for p in Path(engine_src).glob(pattern))
         exe = out_dir / "step_cost_src"
         mjlib = min(mjdir.glob("libmujoco.so.*"))
         cmd = [cc, *common, "-fvisibility=hidden", f"-I{engine_src}", f"-I{mjdir / 'include'}",

@@ -50,7 +50,7 @@ static int override_target(const exh_model* m, const char* key, size_t* plen) {
 static int is_unnamed_singleton(const char* key, size_t L) {
   for (int t = 0; t < exh_ntypes; t++) {
     const exh_type* ty = exh_types[t];
-    if ((ty->flags & (EXH_TFLUID | EXH_TSOLVER)) && strlen(ty->name) == L &&
+    if ((ty->roles & (EXH_ROLE_FLUID | EXH_ROLE_SOLVER)) && strlen(ty->name) == L &&
         strncmp(ty->name, key, L) == 0)
       return 1;
   }
@@ -119,6 +119,7 @@ EXH_API exh_model* exh_model_override_many(const exh_model* m, const char* const
       d->index = s->index;
       d->type = sdup(s->type);
       d->name = s->name ? sdup(s->name) : NULL;
+      d->note = s->note ? sdup(s->note) : NULL;
     } else { /* an added fluid or solver statement, after the last one */
       const exh_stmt* last = &m->stmt[m->nstmt - 1];
       const char* key = NULL;
@@ -226,23 +227,17 @@ EXH_API int exh_element_index(const exh_model* m, const char* name) {
     if (strcmp(m->elem[i].name, name) == 0) return i;
   return -1;
 }
+static int param_of(const exh_elem* e, const char* param, int kinds);
 EXH_API int exh_element_node(const exh_model* m, int i, const char* port) {
   if (!m || i < 0 || i >= m->nelem || !port) return -1;
-  const exh_elem* e = &m->elem[i];
-  for (int k = 0; k < e->type->nparam; k++)
-    if (strcmp(e->type->params[k].name, port) == 0 &&
-        (e->type->params[k].kind == EXH_PPORT || e->type->params[k].kind == EXH_PSENSE))
-      return e->node[k];
-  return -1;
+  int k = param_of(&m->elem[i], port, 1 << EXH_PPORT | 1 << EXH_PSENSE);
+  return k >= 0 ? m->elem[i].node[k] : -1;
 }
 
 EXH_API double exh_element_param(const exh_model* m, int i, const char* param) {
-  if (i < 0 || i >= m->nelem || !param) return NAN;
-  const exh_elem* e = &m->elem[i];
-  for (int k = 0; k < e->type->nparam; k++)
-    if (strcmp(e->type->params[k].name, param) == 0 && e->type->params[k].kind == EXH_PNUM)
-      return e->par[k];
-  return NAN;
+  if (!m || i < 0 || i >= m->nelem || !param) return NAN;
+  int k = param_of(&m->elem[i], param, 1 << EXH_PNUM);
+  return k >= 0 ? m->elem[i].par[k] : NAN;
 }
 EXH_API const char* exh_model_netlist(const exh_model* m) { return m->netlist; }
 
@@ -255,25 +250,20 @@ EXH_API double exh_bulk_modulus(const exh_model* m, double p, double* dEdp) {
 
 EXH_API int exh_state_part(const exh_model* m, int part, int* offset) {
   if (!m || !offset) return -1;
-  const int off[7] = {m->off_u, m->off_y, m->off_a, m->off_d, m->off_stat, m->off_jac,
-                      m->off_hist};
-  const int len[7] = {m->ninput, m->ny, m->nacc, m->nd, EXH_ST_COUNT, 2 + m->lu.nnz,
-                      2 + m->ny};
-  if (part < 0 || part > 6) return -1;
+  const int off[EXH_NPART] = {[EXH_PART_INPUT] = m->off_u, [EXH_PART_DYNAMIC] = m->off_y,
+                             [EXH_PART_ACC] = m->off_a, [EXH_PART_DISCRETE] = m->off_d,
+                             [EXH_PART_STATS] = m->off_stat, [EXH_PART_JAC] = m->off_jac,
+                             [EXH_PART_HIST] = m->off_hist};
+  const int len[EXH_NPART] = {[EXH_PART_INPUT] = m->ninput, [EXH_PART_DYNAMIC] = m->ny,
+                             [EXH_PART_ACC] = m->nacc, [EXH_PART_DISCRETE] = m->nd,
+                             [EXH_PART_STATS] = EXH_ST_COUNT,
+                             [EXH_PART_JAC] = 2 + m->lu.nnz, [EXH_PART_HIST] = 2 + m->ny};
+  if (part < 0 || part >= EXH_NPART) return -1;
   *offset = off[part];
   return len[part];
 }
 
-EXH_API void exh_state_init(const exh_model* m, double* state) {
-  memset(state, 0, sizeof(double) * (size_t)m->nstate);
-  double* u = state + m->off_u;
-  double* y = state + m->off_y;
-  for (int i = 0; i < m->nnode; i++)
-    if (m->node[i].yi >= 0) y[m->node[i].yi] = m->node[i].p0;
-  double* ds = state + m->off_d;
-  for (int i = 0; i < m->nelem; i++)
-    if (m->elem[i].type->init) m->elem[i].type->init(m, &m->elem[i], u, y, ds);
-}
+EXH_API void exh_state_init(const exh_model* m, double* state) { exh_init_state(m, state); }
 
 EXH_API int exh_set_input(const exh_model* m, double* state, int i, double value) {
   if (!m || !state || i < 0 || i >= m->ninput) return -1;
@@ -291,7 +281,7 @@ EXH_API int exh_set_input(const exh_model* m, double* state, int i, double value
     case EXH_IN_SPEED: /* a pump above 1e4 rad/s (95 000 rpm) is a units mistake */
       if (!(value >= 0 && value <= 1e4)) return -1;
       break;
-    case EXH_IN_W:
+    case EXH_IN_JOINTSPEED: /* a joint above 1e4 rad/s is a units mistake too */
       if (!(fabs(value) <= 1e4)) return -1;
       break;
     default:
@@ -323,11 +313,130 @@ EXH_API void exh_signals(const exh_model* m, exh_work* w, const double* state, d
   for (int k = 0; k < EXH_ST_COUNT; k++) out[m->nsignal - EXH_ST_COUNT + k] = st[k];
 }
 
+/* the actuator element i of m, or NULL */
+static const exh_elem* actuator(const exh_model* m, int i) {
+  if (!m || i < 0 || i >= m->nelem || !(m->elem[i].type->roles & EXH_ROLE_ACTUATOR)) return NULL;
+  return &m->elem[i];
+}
+
 EXH_API double exh_actuator_output(const exh_model* m, exh_work* w, const double* state,
                                    int element) {
-  if (!m || element < 0 || element >= m->nelem) return 0.0;
+  const exh_elem* e = actuator(m, element);
+  if (!e) return 0.0;
   exh_node_pressures(m, state + m->off_y, w->pn);
-  return exh_actuator_force(&m->elem[element], w->pn, state + m->off_u, state + m->off_d);
+  return e->type->actuator->force(e, w->pn, state + m->off_u, state + m->off_d);
+}
+
+EXH_API void exh_actuator_outputs(const exh_model* m, exh_work* w, const double* state, int n,
+                                  const int* elements, double* out) {
+  exh_node_pressures(m, state + m->off_y, w->pn);
+  for (int k = 0; k < n; k++) {
+    const exh_elem* e = actuator(m, elements[k]);
+    out[k] = e ? e->type->actuator->force(e, w->pn, state + m->off_u, state + m->off_d) : 0.0;
+  }
+}
+
+EXH_API int exh_actuator_bind(const exh_model* m, const char* name) {
+  if (!m || !name) return -1;
+  size_t la = strlen(name), bl = 0;
+  int best = -1;
+  for (int e = 0; e < m->nelem; e++) {
+    if (!actuator(m, e)) continue;
+    size_t le = strlen(m->elem[e].name);
+    if (la >= le && strcmp(name + la - le, m->elem[e].name) == 0 && le > bl) {
+      best = e;
+      bl = le;
+    }
+  }
+  return best;
+}
+
+EXH_API int exh_actuator_info_get(const exh_model* m, int element, exh_actuator_info* info,
+                                  char* err, int errlen) {
+  char dummy[8];
+  if (!err || errlen <= 0) {
+    err = dummy;
+    errlen = (int)sizeof dummy;
+  }
+  err[0] = 0;
+  const exh_elem* e = actuator(m, element);
+  if (!e || !info) {
+    snprintf(err, (size_t)errlen, "element %d is no actuator", element);
+    return -1;
+  }
+  memset(info, 0, sizeof *info);
+  info->in_cmd = -1;
+  /* the command that drives it: a spool-driven element whose reference names it (the last
+   * one, if several) */
+  for (int i = 0; i < m->nelem; i++) {
+    const exh_elem* s = &m->elem[i];
+    if (!(s->type->roles & EXH_ROLE_SPOOL)) continue;
+    for (int k = 0; k < s->type->nparam; k++)
+      if (s->type->params[k].kind == EXH_PELEM && s->node[k] == element) info->in_cmd = s->u0;
+  }
+  return e->type->actuator->info(m, e, info, err, errlen);
+}
+
+/* ---- roles, kinds, references ------------------------------------------------------------ */
+EXH_API int exh_type_index(const char* name) {
+  for (int t = 0; name && t < exh_ntypes; t++)
+    if (strcmp(exh_types[t]->name, name) == 0) return t;
+  return -1;
+}
+EXH_API int exh_type_roles(int t) { return t >= 0 && t < exh_ntypes ? exh_types[t]->roles : 0; }
+EXH_API int exh_element_type_index(const exh_model* m, int i) {
+  if (!m || i < 0 || i >= m->nelem) return -1;
+  for (int t = 0; t < exh_ntypes; t++)
+    if (exh_types[t] == m->elem[i].type) return t;
+  return -1;
+}
+EXH_API int exh_element_roles(const exh_model* m, int i) {
+  return m && i >= 0 && i < m->nelem ? m->elem[i].type->roles : 0;
+}
+EXH_API int exh_input_kind(const exh_model* m, int i) {
+  return m && i >= 0 && i < m->ninput ? m->input_kind[i] : -1;
+}
+EXH_API int exh_signal_kind(const exh_model* m, int i) {
+  if (!m || i < 0 || i >= m->nsignal) return -1;
+  if (i >= m->nsignal - EXH_ST_COUNT) return EXH_SIG_OTHER;
+  for (int n = 0; n < m->nnode; n++) /* node signals: p, V, Vin, E */
+    if (i >= m->node[n].s0 && i < m->node[n].s0 + 4) {
+      static const int kind[4] = {EXH_SIG_PRESSURE, EXH_SIG_OTHER, EXH_SIG_OTHER,
+                                  EXH_SIG_STORED};
+      return kind[i - m->node[n].s0];
+    }
+  for (int k = 0; k < m->nelem; k++) {
+    const exh_elem* e = &m->elem[k];
+    if (i >= e->s0 && i < e->s0 + e->type->nsignal) return e->type->signals[i - e->s0].kind;
+  }
+  return EXH_SIG_OTHER;
+}
+/* parameter index of `param` in e's type, of one of the kinds in the mask (1 << kind), or -1 */
+static int param_of(const exh_elem* e, const char* param, int kinds) {
+  for (int k = 0; param && k < e->type->nparam; k++)
+    if (strcmp(e->type->params[k].name, param) == 0 && (kinds >> e->type->params[k].kind & 1))
+      return k;
+  return -1;
+}
+EXH_API int exh_element_ref(const exh_model* m, int i, const char* param) {
+  if (!m || i < 0 || i >= m->nelem) return -1;
+  int k = param_of(&m->elem[i], param, 1 << EXH_PELEM);
+  return k >= 0 ? m->elem[i].node[k] : -1;
+}
+EXH_API const char* exh_element_given(const exh_model* m, int i, const char* param) {
+  if (!m || i < 0 || i >= m->nelem || !param) return NULL;
+  const exh_stmt* s = &m->stmt[m->elem[i].stmt];
+  for (int k = 0; k < s->nkv; k++)
+    if (strcmp(s->key[k], param) == 0) return s->val[k];
+  return NULL;
+}
+EXH_API const char* exh_element_note(const exh_model* m, int i) {
+  if (!m || i < 0 || i >= m->nelem) return NULL;
+  const char* note = m->stmt[m->elem[i].stmt].note;
+  return note ? note : "";
+}
+EXH_API int exh_element_line(const exh_model* m, int i) {
+  return m && i >= 0 && i < m->nelem ? m->elem[i].line : -1;
 }
 
 /* documentation */
@@ -355,5 +464,24 @@ EXH_API int exh_type_signal(int t, int k, const char** name, const char** unit, 
   *name = exh_types[t]->signals[k].name;
   *unit = exh_types[t]->signals[k].unit;
   *doc = exh_types[t]->signals[k].doc;
+  return 0;
+}
+EXH_API int exh_param_refroles(int t, int k) {
+  if (t < 0 || t >= exh_ntypes || k < 0 || k >= exh_types[t]->nparam) return 0;
+  return exh_types[t]->params[k].kind == EXH_PELEM ? exh_types[t]->params[k].roles : 0;
+}
+EXH_API int exh_type_signal_kind(int t, int k) {
+  if (t < 0 || t >= exh_ntypes || k < 0 || k >= exh_types[t]->nsignal) return -1;
+  return exh_types[t]->signals[k].kind;
+}
+EXH_API int exh_type_ninput(int t) { return t >= 0 && t < exh_ntypes ? exh_types[t]->ninput : -1; }
+EXH_API int exh_type_input(int t, int k, const char** name, const char** unit, const char** doc,
+                           int* kind) {
+  if (t < 0 || t >= exh_ntypes || k < 0 || k >= exh_types[t]->ninput) return -1;
+  const exh_signal_def* d = &exh_types[t]->inputs[k];
+  *name = d->name;
+  *unit = d->unit;
+  *doc = d->doc;
+  *kind = d->kind;
   return 0;
 }

@@ -108,11 +108,19 @@ EXH_API double exh_get_input(const exh_model* m, const double* state, int i);
 /* Set the pressure of node i (not a tank) in the state, Pa. -1 if refused. The next step
  * then starts Newton from the state itself, not from the last step's trend. */
 EXH_API int exh_set_pressure(const exh_model* m, double* state, int node, double p);
-/* Where the parts of the state array lie: part 0 inputs, 1 dynamic states (node
- * pressures, spool travels, pump displacements, poppets), 2 energy accumulators,
- * 3 discrete states (brake timers), 4 solver counters, 5 the kept iteration matrix,
- * 6 the last step's change (the stage-1 predictor's history).
- * Returns the part's length and its offset in *offset; -1 for an unknown part. */
+/* Where the parts of the state array lie (EXH_PART_*). Returns the part's length and its
+ * offset in *offset; -1 for an unknown part. */
+enum {
+  EXH_PART_INPUT = 0,     /* inputs: commands, actuator motion, shaft speeds */
+  EXH_PART_DYNAMIC = 1,   /* dynamic states: node pressures, spool travels, pump displacements,
+                             poppets */
+  EXH_PART_ACC = 2,       /* energy and volume accumulators */
+  EXH_PART_DISCRETE = 3,  /* discrete states (brake timers) */
+  EXH_PART_STATS = 4,     /* solver counters */
+  EXH_PART_JAC = 5,       /* the kept iteration matrix */
+  EXH_PART_HIST = 6,      /* the last step's change (the stage-1 predictor's history) */
+  EXH_NPART = 7
+};
 EXH_API int exh_state_part(const exh_model* m, int part, int* offset);
 
 /* ---- stepping ---------------------------------------------------------- */
@@ -125,17 +133,129 @@ EXH_API void exh_work_free(exh_work* w);
 EXH_API int exh_step(const exh_model* m, exh_work* w, double* state, double h);
 /* Evaluate every signal for the state (start of its step), out[nsignal]. */
 EXH_API void exh_signals(const exh_model* m, exh_work* w, const double* state, double* out);
-/* Cylinder/motor mechanical output for the host: force (N) of a cylinder, or
- * torque at the joint (N*m) of a motor, for actuator element `element`. */
+/* Actuator mechanical output for the host: force (N) of a cylinder, or torque at the joint
+ * (N*m) of a motor, for actuator element `element` (0 for another element). */
 EXH_API double exh_actuator_output(const exh_model* m, exh_work* w, const double* state,
                                    int element);
+/* The same for n actuator elements at once (node pressures taken once): out[n]. */
+EXH_API void exh_actuator_outputs(const exh_model* m, exh_work* w, const double* state, int n,
+                                  const int* elements, double* out);
+
+/* ---- what elements are: roles, references, actuators -------------------------- */
+/* Roles of an element type (bit flags): what clients ask instead of type names. */
+enum {
+  EXH_ROLE_HEADER = 1,      /* the format header statement */
+  EXH_ROLE_FLUID = 2,       /* the fluid statement (one at most, unnamed) */
+  EXH_ROLE_SOLVER = 4,      /* the solver statement (one at most, unnamed) */
+  EXH_ROLE_NODE = 8,        /* declares a node's volume */
+  EXH_ROLE_TANK = 16,       /* a node held at a fixed pressure */
+  EXH_ROLE_SPOOL = 32,      /* a valve whose spool follows a command input `cmd` (-1..1): a
+                               `drive=` / `spool=` reference may name it */
+  EXH_ROLE_ACTUATOR = 64,   /* turns chamber pressures into a force or torque on the
+                               mechanism: bound to a MuJoCo actuator */
+  EXH_ROLE_PUMP = 128,      /* puts shaft work into the oil (the energy books' source) */
+  EXH_ROLE_LINE = 256,      /* a fixed line resistance (hose, pipe): the nodes it joins share
+                               one pressure at rest */
+  EXH_ROLE_WORKLINE = 512   /* a valve inside an actuator's work line (load holding): its nodes
+                               belong to that actuator's function */
+};
+EXH_API int exh_type_index(const char* name);       /* type index by name, -1 if none */
+EXH_API int exh_type_roles(int t);                  /* EXH_ROLE_* flags, 0 for a bad index */
+EXH_API int exh_element_type_index(const exh_model* m, int element);  /* -1 if none */
+EXH_API int exh_element_roles(const exh_model* m, int element);      /* its type's roles */
+
+/* What an input is (exh_set_input validates by it). */
+enum {
+  EXH_IN_OTHER = 0,      /* any finite value */
+  EXH_IN_CMD = 1,        /* a spool command, clamped to [-1, 1], NaN -> 0 */
+  EXH_IN_SPEED = 2,      /* a shaft speed, 0..1e4 rad/s */
+  EXH_IN_POSITION = 3,   /* an actuator's position: cylinder extension (m), motor angle (rad) */
+  EXH_IN_VELOCITY = 4,   /* a cylinder's velocity (m/s), finite */
+  EXH_IN_JOINTSPEED = 5  /* a motor's joint speed, |w| <= 1e4 rad/s */
+};
+EXH_API int exh_input_kind(const exh_model* m, int i);  /* EXH_IN_*, -1 for a bad index */
+EXH_API int exh_type_ninput(int t);
+EXH_API int exh_type_input(int t, int k, const char** name, const char** unit, const char** doc,
+                           int* kind);
+
+/* What a signal is, for energy books and plots (EXH_SIG_*). */
+enum {
+  EXH_SIG_OTHER = 0,
+  EXH_SIG_LOSS = 1,      /* energy dissipated in the element, J */
+  EXH_SIG_WORK_IN = 2,   /* shaft work a pump put into the oil, J */
+  EXH_SIG_WORK_OUT = 3,  /* hydraulic work an actuator delivered, J (friction included) */
+  EXH_SIG_FRICTION = 4,  /* the part of the delivered work lost to friction, J */
+  EXH_SIG_STORED = 5,    /* compression energy stored in a node, J */
+  EXH_SIG_OUTPUT = 6,    /* force (N) or torque (N*m) an actuator applies to the load */
+  EXH_SIG_POSITION = 7,  /* an actuator's travel (cylinder extension, m) */
+  EXH_SIG_SPOOL = 8,     /* a spool's travel, m */
+  EXH_SIG_PRESSURE = 9,  /* a pressure, Pa */
+  EXH_SIG_FLOW = 10      /* a flow, m^3/s */
+};
+EXH_API int exh_signal_kind(const exh_model* m, int i);  /* EXH_SIG_*, -1 for a bad index */
+EXH_API int exh_type_signal_kind(int t, int k);          /* EXH_SIG_*, -1 for a bad index */
+
+/* Parameter kinds (exh_param_info). */
+enum {
+  EXH_PNUM = 0,    /* a number */
+  EXH_PTABLE = 1,  /* a table [x:y, ...] */
+  EXH_PPORT = 2,   /* a node: a flow port */
+  EXH_PSENSE = 3,  /* a node: a pressure sensed (pilot) */
+  EXH_PELEM = 4    /* another element's name */
+};
+/* The roles an element-reference parameter's target must have (any of them); 0 otherwise. */
+EXH_API int exh_param_refroles(int t, int k);
+/* The element that reference parameter `param` of element `element` names, -1 if none. */
+EXH_API int exh_element_ref(const exh_model* m, int element, const char* param);
+/* A parameter as the netlist gave it (the value text), or NULL when it was not given. */
+EXH_API const char* exh_element_given(const exh_model* m, int element, const char* param);
+/* The element statement's source note: the comment that ends its line in the netlist
+ * (`relief KP1 ... # [S] data sheet`), without the '#'; "" when it has none. */
+EXH_API const char* exh_element_note(const exh_model* m, int element);
+/* Line of the element's statement in the netlist text (1-based), -1 for a bad index. */
+EXH_API int exh_element_line(const exh_model* m, int element);
+
+/* How an actuator reaches the mechanism. */
+enum {
+  EXH_TRN_TENDON = 1,  /* between two pins: a spatial tendon through exactly two sites, limited
+                          to the pin-distance range [lo, hi] */
+  EXH_TRN_JOINT = 2    /* on a hinge or slide joint */
+};
+/* What a host needs to bind an actuator element (EXH_ROLE_ACTUATOR). */
+typedef struct {
+  int transmission;  /* EXH_TRN_* */
+  int in_pos;        /* input: the actuator's position (cylinder x, motor angle) */
+  int in_vel;        /* input: its velocity (cylinder v, motor joint speed w) */
+  int in_cmd;        /* input: the command of the spool whose drive= names this actuator, or -1
+                        (its host ctrl is then ignored: twin cylinders on one spool) */
+  double offset;     /* host coordinate minus the position input: a cylinder's retracted
+                        pin-to-pin length Lmin (m); 0 for a joint */
+  double lo, hi;     /* the host coordinate's limits the transmission must have (tendon range,
+                        m); equal (0, 0) when none are required */
+  int port[2];       /* nodes of its two chambers or ports (A, B) */
+  double dFdp[2];    /* output per chamber pressure without friction: (AA, -AB) m^2 for a
+                        cylinder, gear D/(2 pi) (+, -) m^3/rad for a motor */
+  double k_oil;      /* stiffness of the oil column at mid-travel with the gas-free bulk
+                        modulus, N/m; 0 when the type does not state it */
+  double k_held;     /* stiffness of a hold passed to the host as an explicit force (parking
+                        brake), N*m/rad at the joint; 0 when none */
+  double c_held;     /* its damping, N*m*s/rad; 0 when none */
+} exh_actuator_info;
+/* Fill *info for actuator element `element`. Returns 0, or -1 with a message in err when the
+ * element is no actuator or its parameters do not allow a host model (a cylinder needs its
+ * Lmin and no kstop: its end stops are the tendon's limits). */
+EXH_API int exh_actuator_info_get(const exh_model* m, int element, exh_actuator_info* info,
+                                  char* err, int errlen);
+/* The actuator element a host actuator named `name` binds: the element of that name, or the
+ * longest actuator element name it ends with (MjSpec.attach adds prefixes); -1 if none. */
+EXH_API int exh_actuator_bind(const exh_model* m, const char* name);
 
 /* ---- documentation of the element library -------------------------------- */
 EXH_API int exh_ntype(void);
 EXH_API const char* exh_type_name(int t);
 EXH_API const char* exh_type_doc(int t);
 EXH_API int exh_type_nparam(int t);
-/* kind: 0 number, 1 table, 2 node (flow port), 3 node (pressure sensed), 4 element name */
+/* kind: EXH_P* */
 EXH_API int exh_param_info(int t, int k, const char** name, const char** unit,
                            const char** doc, int* kind, int* required, double* def,
                            double* lo, double* hi);

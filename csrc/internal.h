@@ -141,22 +141,23 @@ static inline double exh_sramp(double u, double w, double* dr) {
 }
 
 /* ---- parameter tables ---------------------------------------------------- */
-enum { EXH_PNUM = 0, EXH_PTABLE = 1, EXH_PPORT = 2, EXH_PSENSE = 3, EXH_PELEM = 4 };
-
+/* parameter kinds EXH_PNUM .. EXH_PELEM are public (exh.h) */
 typedef struct {
   const char* name;  /* key in the netlist */
-  const char* unit;  /* SI unit, "-" for ratios */
+  const char* unit;  /* SI unit, "-" for ratios, "node" for nodes, what it names for references */
   const char* doc;   /* meaning, one sentence */
   int kind;          /* EXH_P* */
   int required;      /* 1: must be given */
   double def;        /* default (numbers) */
   double lo, hi;     /* valid closed range (numbers; table y values for tables) */
+  int roles;         /* element references: the target must have one of these EXH_ROLE_* */
 } exh_param_def;
 
 typedef struct {
   const char* name;  /* quantity, signal is "<element>.<name>" */
   const char* unit;
   const char* doc;
+  int kind;          /* signals: EXH_SIG_*; inputs: EXH_IN_* */
 } exh_signal_def;
 
 typedef struct {
@@ -171,33 +172,56 @@ typedef struct exh_ctx_ exh_ctx;
 typedef struct exh_elem_ exh_elem;
 typedef struct exh_model_build_ exh_build;
 
+/* What hosts need of an actuator type (EXH_ROLE_ACTUATOR): one formula for its output,
+ * shared by the evaluation's signals and the host's force. */
+typedef struct {
+  /* force (N) or joint torque (N*m) from node pressures pn, inputs u, discrete states ds */
+  double (*force)(const exh_elem* e, const double* pn, const double* u, const double* ds);
+  /* the binding data of exh_actuator_info (in_cmd is filled by the caller); 0, or -1 with a
+   * message when the parameters do not allow a host model */
+  int (*info)(const exh_model* m, const exh_elem* e, exh_actuator_info* out, char* err,
+              int errlen);
+} exh_actuator_ops;
+
+/* An element type: everything about it, declared once in its family file (elements/) and
+ * listed once in the registry (elements/registry.c). */
 typedef struct {
   const char* name;
   const char* doc;                 /* markdown: equations and conventions */
+  int roles;                       /* EXH_ROLE_* */
+  int unnamed;                     /* 1: the statement takes no name (header, fluid, solver) */
   int nparam;
   const exh_param_def* params;
   int nsignal;
-  const exh_signal_def* signals;   /* signals, in the order eval writes them */
+  const exh_signal_def* signals;   /* signals, in the order of their index enum */
   int ninput;
-  const exh_signal_def* inputs;    /* host inputs "<element>.<name>" */
-  /* Checks relations between parameters and claims states: sets e->ny, e->nacc,
+  const exh_signal_def* inputs;    /* host inputs "<element>.<name>", kinds EXH_IN_* */
+  /* Pass 1 of the build, right after the statement's parameters are read: statements that
+   * configure the model (fluid, solver) or declare nodes (node, tank). 0, or -1 with err. */
+  int (*declare)(exh_build* b, exh_elem* e, char* err, int errlen);
+  /* Checks relations between parameters and claims states: sets e->ny, e->nacc, e->nd,
    * node volume contributions. Returns 0, or -1 with a message in err. */
   int (*setup)(exh_build* b, exh_elem* e, char* err, int errlen);
   /* Initial values of the element's inputs, dynamic and discrete states. */
   void (*init)(const exh_model* m, const exh_elem* e, double* u, double* y, double* ds);
   /* Flows into nodes, state rates, Jacobian, accumulator rates, signals. */
   void (*eval)(const exh_elem* e, exh_ctx* c);
-  int flags;                       /* EXH_T* */
   /* After a step of h seconds: moves inputs that integrate over the step (cylinder
    * extension, motor angle) and updates discrete states (brake timer), or NULL. */
   void (*advance)(const exh_model* m, const exh_elem* e, double* u, double* ds, double h);
+  /* Absolute tolerance of dynamic state k of e (in its unit), or NULL: 1e-9 (m). */
+  double (*ytol)(const exh_elem* e, int k);
+  const exh_actuator_ops* actuator; /* EXH_ROLE_ACTUATOR only */
 } exh_type;
 
-enum { EXH_TNODE = 1, EXH_TTANK = 2, EXH_TFLUID = 4, EXH_TSOLVER = 8, EXH_TACTUATOR = 16,
-       EXH_TUNNAMED = 32 };
-
+/* the registry (elements/registry.c), in documentation order; the header first */
 extern const exh_type* const exh_types[];
 extern const int exh_ntypes;
+/* what an element reference to a target with these roles names, for messages */
+const char* exh_role_noun(int roles);
+
+/* the solver table's default rtol: the absolute tolerances (1 Pa, ytol) belong to it */
+#define EXH_RTOL_DEFAULT 1e-6
 
 /* ---- elements ------------------------------------------------------------ */
 struct exh_elem_ {
@@ -294,9 +318,6 @@ struct exh_model_ {
   double* tabpool;            /* storage for all tables */
 };
 
-/* what an input is, for validation: a spool command, a shaft speed, a joint speed, other */
-enum { EXH_IN_OTHER = 0, EXH_IN_CMD, EXH_IN_SPEED, EXH_IN_W };
-
 /* statistics kept at the end of the state */
 enum { EXH_ST_ITER = 0,  /* Newton iterations of the last step */
        EXH_ST_SUB,       /* substeps of the last step */
@@ -387,7 +408,11 @@ static inline void exh_node_pressures(const exh_model* m, const double* y, doubl
 /* ---- build (model.c) ------------------------------------------------------ */
 struct exh_model_build_ {
   exh_model* m;
+  int nodecap;        /* allocated length of m->node */
+  int ielem;          /* index of the element being declared */
 };
+/* the node of that name, added when new (its index, or -1 when out of memory) */
+int exh_build_node(exh_build* b, const char* name);
 /* The one message format: "SOURCE:LINE: statement N (TYPE NAME): parameter 'P': text".
  * stmt < 0 leaves out the statement part, type/name/param NULL leave out theirs,
  * paramlen < 0 takes the whole param string. Returns -1 (for `return exh_vmsg(...)`). */
@@ -398,6 +423,10 @@ void exh_claim(exh_build* b, exh_elem* e, int ny, int nacc);
 /* report an error about element e (and a parameter, or NULL) into err */
 int exh_elem_error(const exh_elem* e, const char* param, char* err, int errlen,
                    const char* fmt, ...);
+/* the same about its statement as a whole (the message names no parameter part; fmt may) */
+int exh_stmt_error(const exh_elem* e, char* err, int errlen, const char* fmt, ...);
+/* "out of memory" into err; returns -1 */
+int exh_oom(char* err, int errlen);
 
 /* ---- parser (netlist.c) --------------------------------------------------- */
 typedef struct exh_stmt_ {
@@ -409,6 +438,7 @@ typedef struct exh_stmt_ {
   char** key;
   char** val;
   int* kvline;         /* line of each key */
+  char* note;          /* the comment that ends the statement's line, trimmed, or NULL */
 } exh_stmt;
 
 /* Splits text into statements. Returns count >= 0, or -1 with err. */
@@ -430,9 +460,9 @@ int exh_lu_factor(const exh_lu* lu, double* a, double* v);
 /* the same on a right-hand side already in pivot order, z[k] = x[perm[k]], in place */
 void exh_lu_solve_pivoted(const exh_lu* lu, const double* v, double* z);
 
-/* force (N) of a cylinder or joint torque (N*m) of a motor from node pressures and inputs */
-double exh_actuator_force(const exh_elem* e, const double* pn, const double* u,
-                          const double* ds);
+/* the initial state (exh_state_init's body: model.c needs it to find the Jacobian's
+ * structure, and api.c only wraps it) */
+void exh_init_state(const exh_model* m, double* state);
 
 void exh_eval(const exh_model* m, exh_work* w, const double* u, const double* y,
               const double* acc, const double* ds, double s, double* f, double* J, int pattern,

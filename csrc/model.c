@@ -18,6 +18,20 @@ int exh_elem_error(const exh_elem* e, const char* param, char* err, int errlen, 
   return -1;
 }
 
+int exh_stmt_error(const exh_elem* e, char* err, int errlen, const char* fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  exh_vmsg(err, errlen, e->src, e->line, e->stmt, e->type->name,
+           e->type->unnamed ? NULL : e->name, NULL, 0, fmt, ap);
+  va_end(ap);
+  return -1;
+}
+
+int exh_oom(char* err, int errlen) {
+  snprintf(err, (size_t)errlen, "out of memory");
+  return -1;
+}
+
 static int serr(const exh_stmt* s, const char* source, char* err, int errlen, const char* fmt,
                 ...) {
   va_list ap;
@@ -61,15 +75,16 @@ static int find_param(const exh_type* t, const char* key) {
   return -1;
 }
 
-static int node_index(exh_model* m, const char* name, int* cap) {
+int exh_build_node(exh_build* b, const char* name) {
+  exh_model* m = b->m;
   for (int i = 0; i < m->nnode; i++)
     if (strcmp(m->node[i].name, name) == 0) return i;
-  if (m->nnode >= *cap) {
-    int nc = *cap ? *cap * 2 : 16;
+  if (m->nnode >= b->nodecap) {
+    int nc = b->nodecap ? b->nodecap * 2 : 16;
     exh_node* q = (exh_node*)realloc(m->node, sizeof(exh_node) * (size_t)nc);
-    if (!q) return -2;
+    if (!q) return -1;
     m->node = q;
-    *cap = nc;
+    b->nodecap = nc;
   }
   exh_node* n = &m->node[m->nnode];
   memset(n, 0, sizeof *n);
@@ -157,263 +172,257 @@ static char* normalise(const exh_stmt* st, int n) {
   return s;
 }
 
-exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err, int errlen) {
-  exh_model* m = (exh_model*)calloc(1, sizeof(exh_model));
-  if (!m) {
-    exh_free_stmts(st, nst);
-    snprintf(err, (size_t)errlen, "out of memory");
-    return NULL;
-  }
-  m->stmt = st;
-  m->nstmt = nst;
-  m->source = xstrdup(source ? source : "<netlist>");
-  if (!m->source) goto oom;
-  int nodecap = 0;
-  exh_fluid* fl = &m->fluid;
-  /* defaults of fluid and solver come from their tables */
-  {
-    const exh_type* t = find_type("fluid");
-    double v[8];
-    for (int k = 0; k < t->nparam; k++) v[k] = t->params[k].def;
-    fl->rho = v[0]; fl->beta = v[1]; fl->alpha = v[2]; fl->npoly = v[3]; fl->nu = v[4];
-    fl->pvap = v[5]; fl->recrit = v[6]; fl->patm = v[7];
-    t = find_type("solver");
-    m->rtol = t->params[0].def;
-    m->substeps = (int)t->params[1].def;
-    m->maxsplit = (int)t->params[2].def;
-    m->maxiter = (int)t->params[3].def;
-    m->eabs = t->params[4].def;
-  }
+/* ---- phases of the build ---------------------------------------------------------------- */
+
+/* the type of a role that one statement at most has (fluid, solver) */
+static const exh_type* role_type(int role) {
+  for (int i = 0; i < exh_ntypes; i++)
+    if (exh_types[i]->roles & role) return exh_types[i];
+  return NULL;
+}
+
+/* the first statement is the format header */
+static int check_header(const exh_stmt* st, int nst, const char* source, char* err,
+                        int errlen) {
   if (nst == 0) {
     snprintf(err, (size_t)errlen, "%s: empty netlist: it must start with 'excahyd %d'",
              source ? source : "<netlist>", EXH_NETLIST_VERSION);
-    goto fail;
+    return -1;
   }
-  if (strcmp(st[0].type, "excahyd") != 0 || !st[0].name || st[0].nkv) {
-    serr(&st[0], source, err, errlen, "a netlist starts with the format header 'excahyd %d'",
-         EXH_NETLIST_VERSION);
-    goto fail;
+  if (!(find_type(st[0].type) && (find_type(st[0].type)->roles & EXH_ROLE_HEADER)) ||
+      !st[0].name || st[0].nkv)
+    return serr(&st[0], source, err, errlen, "a netlist starts with the format header "
+                "'excahyd %d'", EXH_NETLIST_VERSION);
+  if (strcmp(st[0].name, "1") != 0)
+    return serr(&st[0], source, err, errlen, "format version '%s' is not supported (this "
+                "engine reads version %d)", st[0].name, EXH_NETLIST_VERSION);
+  return 0;
+}
+
+/* the settings of fluid and solver when the netlist has no statement: their tables' defaults */
+static int apply_defaults(exh_build* b, char* err, int errlen) {
+  for (int i = 0; i < exh_ntypes; i++) {
+    const exh_type* t = exh_types[i];
+    if (!(t->roles & (EXH_ROLE_FLUID | EXH_ROLE_SOLVER)) || !t->declare) continue;
+    exh_elem e;
+    memset(&e, 0, sizeof e);
+    e.type = t;
+    for (int k = 0; k < t->nparam; k++) e.par[k] = t->params[k].def;
+    if (t->declare(b, &e, err, errlen) != 0) return -1;
   }
-  if (strcmp(st[0].name, "1") != 0) {
-    serr(&st[0], source, err, errlen, "format version '%s' is not supported (this engine reads "
-         "version %d)", st[0].name, EXH_NETLIST_VERSION);
-    goto fail;
+  return 0;
+}
+
+/* one key=value of statement s into element e (parameter k of its type) */
+static int read_param(exh_build* b, exh_elem* e, const exh_stmt* s, int kv, int k,
+                      char* err, int errlen) {
+  exh_model* m = b->m;
+  const char* source = m->source;
+  const char* key = s->key[kv];
+  const char* val = s->val[kv];
+  const exh_type* t = e->type;
+  const exh_param_def* pd = &t->params[k];
+  if (pd->kind == EXH_PNUM) {
+    double v;
+    if (exh_parse_number(val, &v) != 0)
+      return serr(s, source, err, errlen, "parameter '%s': '%s' is not a finite number (SI "
+                  "units, e.g. 16.5e6)", key, val);
+    if (v < pd->lo || v > pd->hi)
+      return serr(s, source, err, errlen, "parameter '%s': %g %s is outside the valid range "
+                  "[%g, %g]", key, v, pd->unit, pd->lo, pd->hi);
+    e->par[k] = v;
+  } else if (pd->kind == EXH_PTABLE) {
+    double *xs, *ys;
+    int n;
+    const char* why = NULL;
+    if (exh_parse_table(val, &xs, &ys, &n, &why) != 0)
+      return serr(s, source, err, errlen, "parameter '%s': %s", key, why);
+    /* move into the model's pool; tables are stored as offsets until the pool is final
+     * (fix_tables) */
+    size_t old = 0;
+    for (int j = 0; j < m->nelem; j++)
+      for (int q = 0; q < m->elem[j].type->nparam; q++) old += (size_t)(2 * m->elem[j].tab[q].n);
+    for (int q = 0; q < t->nparam; q++) old += (size_t)(2 * e->tab[q].n);
+    double* pool = (double*)realloc(m->tabpool, sizeof(double) * (old + (size_t)(2 * n)));
+    if (!pool) {
+      free(xs);
+      free(ys);
+      return exh_oom(err, errlen);
+    }
+    m->tabpool = pool;
+    memcpy(pool + old, xs, sizeof(double) * (size_t)n);
+    memcpy(pool + old + n, ys, sizeof(double) * (size_t)n);
+    free(xs);
+    free(ys);
+    e->tab[k].n = n;
+    e->tab[k].x = (const double*)(size_t)old;
+    e->tab[k].y = (const double*)(size_t)(old + (size_t)n);
+  } else if (pd->kind == EXH_PPORT || pd->kind == EXH_PSENSE) {
+    int ok = val[0] && (val[0] == '_' || (val[0] >= 'A' && val[0] <= 'Z') ||
+                        (val[0] >= 'a' && val[0] <= 'z'));
+    for (const char* c = val; *c && ok; c++)
+      ok = (*c == '_' || (*c >= '0' && *c <= '9') || (*c >= 'A' && *c <= 'Z') ||
+            (*c >= 'a' && *c <= 'z'));
+    if (!ok || strlen(val) >= EXH_NAMELEN)
+      return serr(s, source, err, errlen, "parameter '%s': '%s' is not a node name", key, val);
+    int ni = exh_build_node(b, val);
+    if (ni < 0) return exh_oom(err, errlen);
+    e->node[k] = ni;
+    if (pd->kind == EXH_PPORT) m->node[ni].nports++;
+  } else { /* element reference, resolved in resolve_refs */
+    e->node[k] = -2 - kv; /* remember which kv holds the name */
   }
-  m->elem = (exh_elem*)calloc((size_t)nst, sizeof(exh_elem));
-  if (!m->elem) goto oom;
-  int have_fluid = 0, have_solver = 0;
-  /* pass 1: types, names, parameters */
-  for (int i = 1; i < nst; i++) {
-    exh_stmt* s = &st[i];
-    const exh_type* t = find_type(s->type);
-    if (!t || t->flags == EXH_TUNNAMED) {
+  return 0;
+}
+
+/* pass 1, one statement: its type, name and parameters, then the type's declare hook */
+static int read_statement(exh_build* b, const exh_stmt* s, int* nsingle, char* err,
+                          int errlen) {
+  exh_model* m = b->m;
+  const char* source = m->source;
+  const exh_type* t = find_type(s->type);
+  if (!t || (t->roles & EXH_ROLE_HEADER)) {
+    const char* best = NULL;
+    int bd = 99;
+    for (int k = 0; k < exh_ntypes; k++) {
+      if (exh_types[k]->roles & EXH_ROLE_HEADER) continue;
+      int d = editdist(s->type, exh_types[k]->name);
+      if (d < bd) { bd = d; best = exh_types[k]->name; }
+    }
+    if (t) return serr(s, source, err, errlen, "the format header may appear only first");
+    if (bd <= 3)
+      return serr(s, source, err, errlen, "unknown element type '%s' (did you mean '%s'?)",
+                  s->type, best);
+    return serr(s, source, err, errlen, "unknown element type '%s'", s->type);
+  }
+  if (t->roles & (EXH_ROLE_FLUID | EXH_ROLE_SOLVER)) {
+    int* count = &nsingle[t->roles & EXH_ROLE_FLUID ? 0 : 1];
+    if ((*count)++) return serr(s, source, err, errlen, "a second %s statement", t->name);
+  }
+  if (!s->name && !t->unnamed)
+    return serr(s, source, err, errlen, "needs a name: '%s NAME key=value ...'", s->type);
+  exh_elem* e = &m->elem[m->nelem];
+  e->type = t;
+  e->stmt = s->index;
+  e->line = s->line;
+  e->src = m->source;
+  snprintf(e->name, sizeof e->name, "%s", s->name ? s->name : t->name);
+  for (int k = 0; k < EXH_MAXPARAM; k++) e->node[k] = -1;
+  for (int k = 0; k < t->nparam; k++) e->par[k] = t->params[k].def;
+  for (int j = 0; j < m->nelem; j++)
+    if (strcmp(m->elem[j].name, e->name) == 0)
+      return serr(s, source, err, errlen, "duplicate name '%s' (statement %d uses it)", e->name,
+                  m->elem[j].stmt + 1);
+  for (int kv = 0; kv < s->nkv; kv++) {
+    const char* key = s->key[kv];
+    int k = find_param(t, key);
+    if (k < 0) {
       const char* best = NULL;
       int bd = 99;
-      for (int k = 1; k < exh_ntypes; k++) {
-        int d = editdist(s->type, exh_types[k]->name);
-        if (d < bd) { bd = d; best = exh_types[k]->name; }
+      for (int j = 0; j < t->nparam; j++) {
+        int d = editdist(key, t->params[j].name);
+        if (d < bd) { bd = d; best = t->params[j].name; }
       }
-      if (t) serr(s, source, err, errlen, "the format header may appear only first");
-      else if (bd <= 3) serr(s, source, err, errlen, "unknown element type '%s' (did you mean '%s'?)", s->type, best);
-      else serr(s, source, err, errlen, "unknown element type '%s'", s->type);
-      goto fail;
+      if (bd <= 2)
+        return serr(s, source, err, errlen, "unknown parameter '%s' (did you mean '%s'?)", key,
+                    best);
+      return serr(s, source, err, errlen, "unknown parameter '%s' of %s", key, t->name);
     }
-    if (t->flags & EXH_TFLUID) {
-      if (have_fluid++) { serr(s, source, err, errlen, "a second fluid statement"); goto fail; }
-    }
-    if (t->flags & EXH_TSOLVER) {
-      if (have_solver++) { serr(s, source, err, errlen, "a second solver statement"); goto fail; }
-    }
-    if (!s->name && !(t->flags & EXH_TUNNAMED)) {
-      serr(s, source, err, errlen, "needs a name: '%s NAME key=value ...'", s->type);
-      goto fail;
-    }
-    exh_elem* e = &m->elem[m->nelem];
-    e->type = t;
-    e->stmt = s->index;
-    e->line = s->line;
-    e->src = m->source;
-    snprintf(e->name, sizeof e->name, "%s", s->name ? s->name : t->name);
-    for (int k = 0; k < EXH_MAXPARAM; k++) e->node[k] = -1;
-    for (int k = 0; k < t->nparam; k++) e->par[k] = t->params[k].def;
-    for (int j = 0; j < m->nelem; j++)
-      if (strcmp(m->elem[j].name, e->name) == 0) {
-        serr(s, source, err, errlen, "duplicate name '%s' (statement %d uses it)", e->name,
-             m->elem[j].stmt + 1);
-        goto fail;
-      }
-    for (int kv = 0; kv < s->nkv; kv++) {
-      const char* key = s->key[kv];
-      const char* val = s->val[kv];
-      int k = find_param(t, key);
-      if (k < 0) {
-        const char* best = NULL;
-        int bd = 99;
-        for (int j = 0; j < t->nparam; j++) {
-          int d = editdist(key, t->params[j].name);
-          if (d < bd) { bd = d; best = t->params[j].name; }
-        }
-        if (bd <= 2) serr(s, source, err, errlen, "unknown parameter '%s' (did you mean '%s'?)", key, best);
-        else serr(s, source, err, errlen, "unknown parameter '%s' of %s", key, t->name);
-        goto fail;
-      }
-      if (e->given[k]) {
-        serr(s, source, err, errlen, "parameter '%s' given twice", key);
-        goto fail;
-      }
-      e->given[k] = 1;
-      const exh_param_def* pd = &t->params[k];
-      if (pd->kind == EXH_PNUM) {
-        double v;
-        if (exh_parse_number(val, &v) != 0) {
-          serr(s, source, err, errlen, "parameter '%s': '%s' is not a finite number (SI units, "
-               "e.g. 16.5e6)", key, val);
-          goto fail;
-        }
-        if (v < pd->lo || v > pd->hi) {
-          serr(s, source, err, errlen, "parameter '%s': %g %s is outside the valid range [%g, %g]",
-               key, v, pd->unit, pd->lo, pd->hi);
-          goto fail;
-        }
-        e->par[k] = v;
-      } else if (pd->kind == EXH_PTABLE) {
-        double *xs, *ys;
-        int n;
-        const char* why = NULL;
-        if (exh_parse_table(val, &xs, &ys, &n, &why) != 0) {
-          serr(s, source, err, errlen, "parameter '%s': %s", key, why);
-          goto fail;
-        }
-        /* move into the model's pool */
-        size_t old = 0;
-        for (int j = 0; j < m->nelem; j++)
-          for (int q = 0; q < m->elem[j].type->nparam; q++) old += (size_t)(2 * m->elem[j].tab[q].n);
-        for (int q = 0; q < t->nparam; q++) old += (size_t)(2 * e->tab[q].n);
-        double* pool = (double*)realloc(m->tabpool, sizeof(double) * (old + (size_t)(2 * n)));
-        if (!pool) { free(xs); free(ys); goto oom; }
-        /* re-point existing tables if the pool moved: tables are stored as offsets
-         * until the end of the build (see below), so keep offsets in x for now */
-        m->tabpool = pool;
-        memcpy(pool + old, xs, sizeof(double) * (size_t)n);
-        memcpy(pool + old + n, ys, sizeof(double) * (size_t)n);
-        free(xs);
-        free(ys);
-        e->tab[k].n = n;
-        e->tab[k].x = (const double*)(size_t)old; /* offset, fixed up after pass 1 */
-        e->tab[k].y = (const double*)(size_t)(old + (size_t)n);
-      } else if (pd->kind == EXH_PPORT || pd->kind == EXH_PSENSE) {
-        int ok = val[0] && (val[0] == '_' || (val[0] >= 'A' && val[0] <= 'Z') ||
-                            (val[0] >= 'a' && val[0] <= 'z'));
-        for (const char* c = val; *c && ok; c++)
-          ok = (*c == '_' || (*c >= '0' && *c <= '9') || (*c >= 'A' && *c <= 'Z') ||
-                (*c >= 'a' && *c <= 'z'));
-        if (!ok || strlen(val) >= EXH_NAMELEN) {
-          serr(s, source, err, errlen, "parameter '%s': '%s' is not a node name", key, val);
-          goto fail;
-        }
-        int ni = node_index(m, val, &nodecap);
-        if (ni < 0) goto oom;
-        e->node[k] = ni;
-        if (pd->kind == EXH_PPORT) m->node[ni].nports++;
-      } else { /* element reference, resolved in pass 2 */
-        e->node[k] = -2 - kv; /* remember which kv holds the name */
-      }
-    }
-    for (int k = 0; k < t->nparam; k++)
-      if (t->params[k].required && !e->given[k]) {
-        if (t->params[k].kind == EXH_PPORT)
-          serr(s, source, err, errlen, "port '%s' is not connected (%s=NODE)",
-               t->params[k].name, t->params[k].name);
-        else
-          serr(s, source, err, errlen, "missing required parameter '%s' (%s, %s)",
-               t->params[k].name, t->params[k].doc, t->params[k].unit);
-        goto fail;
-      }
-    if (t->flags & EXH_TFLUID) {
-      fl->rho = e->par[0]; fl->beta = e->par[1]; fl->alpha = e->par[2]; fl->npoly = e->par[3];
-      fl->nu = e->par[4]; fl->pvap = e->par[5]; fl->recrit = e->par[6]; fl->patm = e->par[7];
-    }
-    if (t->flags & EXH_TSOLVER) {
-      for (int k = 1; k < 4; k++)
-        if (e->par[k] != floor(e->par[k])) {
-          serr(s, source, err, errlen, "parameter '%s': %g is not an integer",
-               t->params[k].name, e->par[k]);
-          goto fail;
-        }
-      m->rtol = e->par[0];
-      m->substeps = (int)e->par[1];
-      m->maxsplit = (int)e->par[2];
-      m->maxiter = (int)e->par[3];
-      m->eabs = e->par[4];
-    }
-    if (t->flags & (EXH_TNODE | EXH_TTANK)) {
-      int ni = node_index(m, e->name, &nodecap);
-      if (ni < 0) goto oom;
-      exh_node* nd = &m->node[ni]; /* declared once: names are unique */
-      if (t->flags & EXH_TTANK) {
-        nd->tank = m->nelem;
-        nd->ptank = e->par[0];
-      } else {
-        nd->decl = m->nelem;
-        nd->vfix += e->par[0];
-        nd->p0 = e->par[1];
-        nd->cwall = e->par[2] > 0 ? e->par[0] / e->par[2] : 0.0;
-      }
-    }
-    m->nelem++;
+    if (e->given[k]) return serr(s, source, err, errlen, "parameter '%s' given twice", key);
+    e->given[k] = 1;
+    if (read_param(b, e, s, kv, k, err, errlen) != 0) return -1;
   }
+  for (int k = 0; k < t->nparam; k++)
+    if (t->params[k].required && !e->given[k]) {
+      if (t->params[k].kind == EXH_PPORT)
+        return serr(s, source, err, errlen, "port '%s' is not connected (%s=NODE)",
+                    t->params[k].name, t->params[k].name);
+      return serr(s, source, err, errlen, "missing required parameter '%s' (%s, %s)",
+                  t->params[k].name, t->params[k].doc, t->params[k].unit);
+    }
+  b->ielem = m->nelem;
+  if (t->declare && t->declare(b, e, err, errlen) != 0) return -1;
+  m->nelem++;
+  return 0;
+}
+
+/* the fluid's derived constants and its modulus table */
+static int finish_fluid(exh_fluid* fl, char* err, int errlen) {
   fl->patm_1n = pow(fl->patm, 1.0 / fl->npoly);
   fl->inv_n = 1.0 / fl->npoly;
   fl->ptk = fl->rho * fl->recrit * fl->recrit * fl->nu * fl->nu * EXH_PI / 8.0;
   if (fl->alpha > 0.0) {
     fl->etab = exh_fluid_table(fl);
-    if (!fl->etab) goto oom;
+    if (!fl->etab) return exh_oom(err, errlen);
   }
-  /* fix up table pointers now that the pool is final */
+  return 0;
+}
+
+/* table offsets into pointers, now that the pool is final */
+static void fix_tables(exh_model* m) {
   for (int i = 0; i < m->nelem; i++)
     for (int k = 0; k < m->elem[i].type->nparam; k++)
       if (m->elem[i].tab[k].n > 0) {
         m->elem[i].tab[k].x = m->tabpool + (size_t)m->elem[i].tab[k].x;
         m->elem[i].tab[k].y = m->tabpool + (size_t)m->elem[i].tab[k].y;
       }
-  /* pass 2: element references; names of nodes vs elements */
+}
+
+/* pass 2: element references (by the roles their parameter asks for); names of nodes against
+ * names of elements */
+static int resolve_refs(exh_model* m, char* err, int errlen) {
+  const exh_stmt* st = m->stmt;
   for (int i = 0; i < m->nelem; i++) {
     exh_elem* e = &m->elem[i];
     const exh_stmt* s = &st[e->stmt];
     for (int k = 0; k < e->type->nparam; k++) {
-      if (e->type->params[k].kind != EXH_PELEM || e->node[k] > -2) continue;
+      const exh_param_def* pd = &e->type->params[k];
+      if (pd->kind != EXH_PELEM || e->node[k] > -2) continue;
       const char* val = s->val[-2 - e->node[k]];
       int found = -1;
       for (int j = 0; j < m->nelem; j++)
         if (strcmp(m->elem[j].name, val) == 0) found = j;
-      /* the unit of an element reference says what it must name */
-      int want_section = strcmp(e->type->params[k].unit, "section") == 0;
-      int ok = found >= 0 && (want_section ? (!strcmp(m->elem[found].type->name, "section") ||
-                                              !strcmp(m->elem[found].type->name, "varorifice"))
-                                           : (m->elem[found].type->flags & EXH_TACTUATOR) != 0);
-      if (!ok) {
-        serr(s, source, err, errlen, "parameter '%s': '%s' is not a %s of this circuit",
-             e->type->params[k].name, val, want_section ? "valve section" : "cylinder or motor");
-        goto fail;
-      }
+      if (found < 0 || !(m->elem[found].type->roles & pd->roles))
+        return serr(s, m->source, err, errlen, "parameter '%s': '%s' is not a %s of this "
+                    "circuit", pd->name, val, exh_role_noun(pd->roles));
       e->node[k] = found;
     }
-    if (!(e->type->flags & (EXH_TNODE | EXH_TTANK)))
+    if (!(e->type->roles & (EXH_ROLE_NODE | EXH_ROLE_TANK)))
       for (int n = 0; n < m->nnode; n++)
-        if (strcmp(m->node[n].name, e->name) == 0) {
-          serr(s, source, err, errlen, "duplicate name '%s': it is also a node", e->name);
-          goto fail;
-        }
+        if (strcmp(m->node[n].name, e->name) == 0)
+          return serr(s, m->source, err, errlen, "duplicate name '%s': it is also a node",
+                      e->name);
   }
-  /* pass 3: element setup (states, derived constants, volumes) */
-  {
-    exh_build b = {m};
-    for (int i = 0; i < m->nelem; i++) {
-      exh_elem* e = &m->elem[i];
-      if (e->type->setup && e->type->setup(&b, e, err, errlen) != 0) goto fail;
-    }
+  return 0;
+}
+
+/* what the clients rely on of a type's roles: a spool-driven type's first input is its
+ * command, an actuator type has its operations */
+static int check_roles(const exh_elem* e, char* err, int errlen) {
+  const exh_type* t = e->type;
+  if ((t->roles & EXH_ROLE_SPOOL) && !(t->ninput > 0 && t->inputs[0].kind == EXH_IN_CMD))
+    return exh_elem_error(e, NULL, err, errlen, "element type '%s' is spool-driven but its "
+                          "first input is no command (EXH_IN_CMD)", t->name);
+  if ((t->roles & EXH_ROLE_ACTUATOR) && !(t->actuator && t->actuator->force &&
+                                          t->actuator->info))
+    return exh_elem_error(e, NULL, err, errlen, "element type '%s' is an actuator without "
+                          "actuator operations", t->name);
+  return 0;
+}
+
+/* pass 3: element setup (states, derived constants, volumes) */
+static int setup_elements(exh_build* b, char* err, int errlen) {
+  exh_model* m = b->m;
+  for (int i = 0; i < m->nelem; i++) {
+    exh_elem* e = &m->elem[i];
+    if (check_roles(e, err, errlen) != 0) return -1;
+    if (e->type->setup && e->type->setup(b, e, err, errlen) != 0) return -1;
   }
-  /* nodes: volume, pressure states */
+  return 0;
+}
+
+/* nodes: volumes checked, pressure states, the compact arrays of the hot loops */
+static int layout_nodes(exh_model* m, char* err, int errlen) {
   for (int n = 0; n < m->nnode; n++) {
     exh_node* nd = &m->node[n];
     if (nd->tank >= 0) continue;
@@ -425,42 +434,45 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
                m->elem[i].type->params[k].kind == EXH_PSENSE) &&
               m->elem[i].node[k] == n) {
             const char* port = m->elem[i].type->params[k].name;
-            exh_elem_error(&m->elem[i], port, err, errlen,
-                           "node '%s' (port '%s' of %s) has no volume: declare 'node %s V=...' "
-                           "(m^3) or make it a tank", nd->name, port, m->elem[i].name, nd->name);
-            goto fail;
+            return exh_elem_error(&m->elem[i], port, err, errlen,
+                                  "node '%s' (port '%s' of %s) has no volume: declare 'node %s "
+                                  "V=...' (m^3) or make it a tank", nd->name, port,
+                                  m->elem[i].name, nd->name);
           }
       snprintf(err, (size_t)errlen, "%s: node '%s' has no volume", m->source, nd->name);
-      goto fail;
+      return -1;
     }
-    if (nd->nports == 0 && nd->decl >= 0) {
-      exh_elem* e = &m->elem[nd->decl];
-      exh_elem_error(e, NULL, err, errlen, "node '%s' is connected to no element", nd->name);
-      goto fail;
-    }
+    if (nd->nports == 0 && nd->decl >= 0)
+      return exh_elem_error(&m->elem[nd->decl], NULL, err, errlen,
+                            "node '%s' is connected to no element", nd->name);
     nd->vmin = 0.01 * nd->vfix;
     nd->yi = m->npress++;
   }
-  m->node_yi = (int*)malloc(sizeof(int) * (size_t)(m->nnode > 0 ? m->nnode : 1));
-  if (!m->node_yi) goto oom;
-  for (int n = 0; n < m->nnode; n++) m->node_yi[n] = m->node[n].yi;
-  m->node_ptank = (double*)malloc(sizeof(double) * 4 * (size_t)(m->nnode > 0 ? m->nnode : 1));
-  if (!m->node_ptank) goto oom;
+  size_t nn = (size_t)(m->nnode > 0 ? m->nnode : 1);
+  m->node_yi = (int*)malloc(sizeof(int) * nn);
+  m->node_ptank = (double*)malloc(sizeof(double) * 4 * nn);
+  m->evals = (const exh_elem**)malloc(sizeof(exh_elem*) * (size_t)(m->nelem > 0 ? m->nelem : 1));
+  if (!m->node_yi || !m->node_ptank || !m->evals) return exh_oom(err, errlen);
   m->node_vfix = m->node_ptank + m->nnode;
   m->node_vmin = m->node_vfix + m->nnode;
   m->node_cwall = m->node_vmin + m->nnode;
   for (int n = 0; n < m->nnode; n++) {
+    m->node_yi[n] = m->node[n].yi;
     m->node_ptank[n] = m->node[n].ptank;
     m->node_vfix[n] = m->node[n].vfix;
     m->node_vmin[n] = m->node[n].vmin;
     m->node_cwall[n] = m->node[n].cwall;
   }
-  m->evals = (const exh_elem**)malloc(sizeof(exh_elem*) * (size_t)(m->nelem > 0 ? m->nelem : 1));
-  if (!m->evals) goto oom;
   m->neval = 0;
   for (int i = 0; i < m->nelem; i++)
     if (m->elem[i].type->eval) m->evals[m->neval++] = &m->elem[i];
-  /* dynamic states after pressures; accumulators: 2 per node, then elements */
+  return 0;
+}
+
+/* the state array: dynamic states after the pressures; accumulators 2 per node, then the
+ * elements'; inputs; discrete states; counters (the kept matrix and the predictor's history
+ * follow once the Jacobian's structure is known) */
+static int layout_states(exh_model* m, char* err, int errlen) {
   m->ny = m->npress;
   m->nacc = 2 * m->nnode;
   for (int n = 0; n < m->nnode; n++) m->node[n].a0 = 2 * n;
@@ -477,135 +489,162 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
   }
   if (m->ny == 0) {
     snprintf(err, (size_t)errlen, "%s: the circuit has no node with a pressure state",
-             source ? source : "<netlist>");
-    goto fail;
+             m->source);
+    return -1;
   }
-  /* names: inputs and signals */
-  {
-    int cap = 0, n = 0;
-    for (int i = 0; i < m->nelem; i++) {
-      exh_elem* e = &m->elem[i];
-      for (int k = 0; k < e->type->ninput; k++)
-        if (add_name(&m->input_name, &m->input_unit, &n, &cap, e->name,
-                     e->type->inputs[k].name, e->type->inputs[k].unit))
-          goto oom;
-    }
-    m->input_kind = (unsigned char*)calloc((size_t)(n > 0 ? n : 1), 1);
-    if (!m->input_kind) goto oom;
-    for (int i = 0, k = 0; i < m->nelem; i++)
-      for (int j = 0; j < m->elem[i].type->ninput; j++, k++) {
-        const char* q = m->elem[i].type->inputs[j].name;
-        m->input_kind[k] = !strcmp(q, "cmd")     ? EXH_IN_CMD
-                           : !strcmp(q, "speed") ? EXH_IN_SPEED
-                           : !strcmp(q, "w")     ? EXH_IN_W
-                                                 : EXH_IN_OTHER;
-      }
-  }
-  m->nstate = 0;
   m->off_u = 0;
   m->off_y = m->ninput;
   m->off_a = m->off_y + m->ny;
   m->off_d = m->off_a + m->nacc;
   m->off_stat = m->off_d + m->nd;
   m->nstate = m->off_stat + EXH_ST_COUNT;
-  {
-    int cap = 0, n = 0;
-    static const char* nq[4] = {"p", "V", "Vin", "E"};
-    static const char* nu[4] = {"Pa", "m^3", "m^3", "J"};
-    for (int i = 0; i < m->nnode; i++) {
-      m->node[i].s0 = n;
-      for (int k = 0; k < 4; k++)
-        if (add_name(&m->signal_name, &m->signal_unit, &n, &cap, m->node[i].name, nq[k], nu[k]))
-          goto oom;
-    }
-    for (int i = 0; i < m->nelem; i++) {
-      exh_elem* e = &m->elem[i];
-      e->s0 = n;
-      for (int k = 0; k < e->type->nsignal; k++)
-        if (add_name(&m->signal_name, &m->signal_unit, &n, &cap, e->name,
-                     e->type->signals[k].name, e->type->signals[k].unit))
-          goto oom;
-    }
-    static const char* sq[EXH_ST_COUNT] = {"iter", "substeps", "fails", "cav", "steps", "be"};
-    for (int k = 0; k < EXH_ST_COUNT; k++)
-      if (add_name(&m->signal_name, &m->signal_unit, &n, &cap, "solver", sq[k], "-")) goto oom;
-    m->nsignal = n;
+  return 0;
+}
+
+/* names, units and kinds of inputs and signals */
+static int name_io(exh_model* m, char* err, int errlen) {
+  int cap = 0, n = 0;
+  for (int i = 0; i < m->nelem; i++) {
+    exh_elem* e = &m->elem[i];
+    for (int k = 0; k < e->type->ninput; k++)
+      if (add_name(&m->input_name, &m->input_unit, &n, &cap, e->name,
+                   e->type->inputs[k].name, e->type->inputs[k].unit))
+        return exh_oom(err, errlen);
   }
-  /* tolerances per state */
+  m->input_kind = (unsigned char*)calloc((size_t)(n > 0 ? n : 1), 1);
+  if (!m->input_kind) return exh_oom(err, errlen);
+  for (int i = 0, k = 0; i < m->nelem; i++)
+    for (int j = 0; j < m->elem[i].type->ninput; j++, k++)
+      m->input_kind[k] = (unsigned char)m->elem[i].type->inputs[j].kind;
+  cap = 0;
+  n = 0;
+  static const char* nq[4] = {"p", "V", "Vin", "E"};
+  static const char* nu[4] = {"Pa", "m^3", "m^3", "J"};
+  for (int i = 0; i < m->nnode; i++) {
+    m->node[i].s0 = n;
+    for (int k = 0; k < 4; k++)
+      if (add_name(&m->signal_name, &m->signal_unit, &n, &cap, m->node[i].name, nq[k], nu[k]))
+        return exh_oom(err, errlen);
+  }
+  for (int i = 0; i < m->nelem; i++) {
+    exh_elem* e = &m->elem[i];
+    e->s0 = n;
+    for (int k = 0; k < e->type->nsignal; k++)
+      if (add_name(&m->signal_name, &m->signal_unit, &n, &cap, e->name,
+                   e->type->signals[k].name, e->type->signals[k].unit))
+        return exh_oom(err, errlen);
+  }
+  /* the solver's counters, named after its statement */
+  static const char* sq[EXH_ST_COUNT] = {"iter", "substeps", "fails", "cav", "steps", "be"};
+  const char* solver = role_type(EXH_ROLE_SOLVER)->name;
+  for (int k = 0; k < EXH_ST_COUNT; k++)
+    if (add_name(&m->signal_name, &m->signal_unit, &n, &cap, solver, sq[k], "-"))
+      return exh_oom(err, errlen);
+  m->nsignal = n;
+  return 0;
+}
+
+/* absolute tolerance per dynamic state: 1 Pa for pressures, the type's for its states */
+static int tolerances(exh_model* m, char* err, int errlen) {
   m->yscale = (double*)malloc(sizeof(double) * (size_t)m->ny);
-  if (!m->yscale) goto oom;
+  if (!m->yscale) return exh_oom(err, errlen);
   for (int i = 0; i < m->npress; i++) m->yscale[i] = 1.0; /* Pa */
   for (int i = 0; i < m->nelem; i++) {
     exh_elem* e = &m->elem[i];
-    for (int k = 0; k < e->ny; k++) {
-      double sc = 1e-9; /* m: spools, poppets */
-      if (!strcmp(e->type->name, "varpump")) sc = 1e-6 * e->par[2];
-      if (!strcmp(e->type->name, "relief") && k == 1) sc = 1e-6; /* m/s */
-      if (!strcmp(e->type->name, "section") && k == 1) sc = 1e-6;
-      if (!strcmp(e->type->name, "varorifice") && k == 1) sc = 1e-6;
-      m->yscale[e->y0 + k] = sc;
-    }
+    for (int k = 0; k < e->ny; k++)
+      m->yscale[e->y0 + k] = e->type->ytol ? e->type->ytol(e, k) : 1e-9; /* m: spools */
   }
   /* these absolute tolerances belong to the default rtol (the solver table's); a tighter
    * rtol tightens them in proportion (else the 1 Pa floor would cap the accuracy of a tight
    * rtol: at h = 1e-6 s and rtol = 1e-12 it bounded the error at 1e-8 of the pressure) */
-  {
-    const double rtol0 = find_type("solver")->params[0].def;
-    if (m->rtol < rtol0)
-      for (int i = 0; i < m->ny; i++) m->yscale[i] *= m->rtol / rtol0;
+  if (m->rtol < EXH_RTOL_DEFAULT)
+    for (int i = 0; i < m->ny; i++) m->yscale[i] *= m->rtol / EXH_RTOL_DEFAULT;
+  return 0;
+}
+
+/* the Jacobian's structure (evaluated in pattern mode at the initial state), its row lists
+ * and the sparse LU plan; then the kept matrix and the predictor's history in the state */
+static int jacobian_structure(exh_model* m, char* err, int errlen) {
+  exh_work* w = exh_work_new(m);
+  double* s = (double*)calloc((size_t)m->nstate, sizeof(double));
+  unsigned char* pat = (unsigned char*)calloc((size_t)m->ny * (size_t)m->ny, 1);
+  int rc = -1;
+  if (!w || !s || !pat) goto done;
+  exh_init_state(m, s);
+  memset(w->J, 0, sizeof(double) * (size_t)m->ny * (size_t)m->ny);
+  exh_eval(m, w, s + m->off_u, s + m->off_y, s + m->off_a, s + m->off_d, 0.0, w->f, w->J, 1,
+           NULL, NULL);
+  for (int i = 0; i < m->ny * m->ny; i++) pat[i] = w->J[i] != 0.0;
+  for (int i = 0; i < m->ny; i++) pat[i * m->ny + i] = 1;
+  int nz = 0;
+  for (int i = 0; i < m->ny * m->ny; i++) nz += pat[i];
+  m->jr_start = (int*)malloc(sizeof(int) * (size_t)(m->ny + 1));
+  m->jr_col = (int*)malloc(sizeof(int) * (size_t)nz);
+  if (!m->jr_start || !m->jr_col) goto done;
+  nz = 0;
+  for (int r = 0; r < m->ny; r++) {
+    m->jr_start[r] = nz;
+    for (int c2 = 0; c2 < m->ny; c2++)
+      if (pat[r * m->ny + c2]) m->jr_col[nz++] = c2;
   }
+  m->jr_start[m->ny] = nz;
+  if (exh_lu_plan(&m->lu, m->ny, pat) != 0) goto done;
+  /* the last step (stage-1 predictor) and the factored iteration matrix are kept in the
+   * state (reused across steps) */
+  m->off_hist = m->nstate;
+  m->nstate += 2 + m->ny;
+  m->off_jac = m->nstate;
+  m->nstate += 2 + m->lu.nnz;
+  rc = 0;
+done:
+  free(s);
+  free(pat);
+  exh_work_free(w);
+  return rc == 0 ? 0 : exh_oom(err, errlen);
+}
+
+void exh_init_state(const exh_model* m, double* state) {
+  memset(state, 0, sizeof(double) * (size_t)m->nstate);
+  double* u = state + m->off_u;
+  double* y = state + m->off_y;
+  for (int i = 0; i < m->nnode; i++)
+    if (m->node[i].yi >= 0) y[m->node[i].yi] = m->node[i].p0;
+  double* ds = state + m->off_d;
+  for (int i = 0; i < m->nelem; i++)
+    if (m->elem[i].type->init) m->elem[i].type->init(m, &m->elem[i], u, y, ds);
+}
+
+exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err, int errlen) {
+  exh_model* m = (exh_model*)calloc(1, sizeof(exh_model));
+  if (!m) {
+    exh_free_stmts(st, nst);
+    exh_oom(err, errlen);
+    return NULL;
+  }
+  m->stmt = st;
+  m->nstmt = nst;
+  m->source = xstrdup(source ? source : "<netlist>");
+  exh_build b = {m, 0, -1};
+  int nsingle[2] = {0, 0}; /* fluid and solver statements seen */
+  if (!m->source) goto oom;
+  if (apply_defaults(&b, err, errlen) != 0) goto fail;
+  if (check_header(st, nst, source, err, errlen) != 0) goto fail;
+  m->elem = (exh_elem*)calloc((size_t)nst, sizeof(exh_elem));
+  if (!m->elem) goto oom;
+  for (int i = 1; i < nst; i++)
+    if (read_statement(&b, &st[i], nsingle, err, errlen) != 0) goto fail;
+  if (finish_fluid(&m->fluid, err, errlen) != 0) goto fail;
+  fix_tables(m);
+  if (resolve_refs(m, err, errlen) != 0 || setup_elements(&b, err, errlen) != 0 ||
+      layout_nodes(m, err, errlen) != 0 || layout_states(m, err, errlen) != 0 ||
+      name_io(m, err, errlen) != 0 || tolerances(m, err, errlen) != 0)
+    goto fail;
   m->netlist = normalise(st, nst);
   if (!m->netlist) goto oom;
-  /* Jacobian structure: evaluate in pattern mode at the initial state */
-  {
-    exh_work* w = exh_work_new(m);
-    if (!w) goto oom;
-    double* s = (double*)calloc((size_t)m->nstate, sizeof(double));
-    unsigned char* pat = (unsigned char*)calloc((size_t)m->ny * (size_t)m->ny, 1);
-    if (!s || !pat) {
-      free(s);
-      free(pat);
-      exh_work_free(w);
-      goto oom;
-    }
-    exh_state_init(m, s);
-    memset(w->J, 0, sizeof(double) * (size_t)m->ny * (size_t)m->ny);
-    exh_eval(m, w, s + m->off_u, s + m->off_y, s + m->off_a, s + m->off_d, 0.0, w->f, w->J, 1,
-             NULL, NULL);
-    for (int i = 0; i < m->ny * m->ny; i++) pat[i] = w->J[i] != 0.0;
-    for (int i = 0; i < m->ny; i++) pat[i * m->ny + i] = 1;
-    int nz = 0;
-    for (int i = 0; i < m->ny * m->ny; i++) nz += pat[i];
-    m->jr_start = (int*)malloc(sizeof(int) * (size_t)(m->ny + 1));
-    m->jr_col = (int*)malloc(sizeof(int) * (size_t)nz);
-    if (!m->jr_start || !m->jr_col) {
-      free(s);
-      free(pat);
-      exh_work_free(w);
-      goto oom;
-    }
-    nz = 0;
-    for (int r = 0; r < m->ny; r++) {
-      m->jr_start[r] = nz;
-      for (int c2 = 0; c2 < m->ny; c2++)
-        if (pat[r * m->ny + c2]) m->jr_col[nz++] = c2;
-    }
-    m->jr_start[m->ny] = nz;
-    int rc = exh_lu_plan(&m->lu, m->ny, pat);
-    free(s);
-    free(pat);
-    exh_work_free(w);
-    if (rc != 0) goto oom;
-    /* the last step (stage-1 predictor) and the factored iteration matrix are kept in the
-     * state (reused across steps) */
-    m->off_hist = m->nstate;
-    m->nstate += 2 + m->ny;
-    m->off_jac = m->nstate;
-    m->nstate += 2 + m->lu.nnz;
-  }
+  if (jacobian_structure(m, err, errlen) != 0) goto fail;
   return m;
 oom:
-  snprintf(err, (size_t)errlen, "out of memory");
+  exh_oom(err, errlen);
 fail:
   free_model(m);
   return NULL;

@@ -70,6 +70,7 @@ void exh_free_stmts(exh_stmt* s, int n) {
     free(s[i].key);
     free(s[i].val);
     free(s[i].kvline);
+    free(s[i].note);
   }
   free(s);
 }
@@ -343,6 +344,16 @@ int exh_parse_text(const char* text, const char* source, exh_stmt** out, char* e
       if (parse_stmt(c, body_end, l0, n, &st[n], source, err, errlen, cut) != 0) {
         exh_free_stmts(st, n + 1);
         return -1;
+      }
+      if (cend) { /* the comment that ends the statement's line: its source note */
+        const char* a = cend + 1;
+        const char* z = e;
+        while (a < z && isspace((unsigned char)*a)) a++;
+        while (z > a && isspace((unsigned char)z[-1])) z--;
+        if (z > a && !(st[n].note = dupn(a, (size_t)(z - a)))) {
+          exh_free_stmts(st, n + 1);
+          return perr(err, errlen, source, sline, "out of memory");
+        }
       }
       n++;
     }

@@ -26,7 +26,7 @@
 
 #include <mujoco/mujoco.h>
 
-#include "internal.h"
+#include "exh.h"
 
 #define PLUGIN_NAME "excahyd.hydraulics"
 
@@ -40,12 +40,12 @@ typedef struct {
   exh_work* work;
   int nbind;          /* bound actuators */
   int* act;           /* MuJoCo actuator id */
-  int* elem;          /* circuit element (cylinder or motor) */
-  int* motor;         /* 1 for a motor */
-  int* in_x;          /* circuit input: cylinder extension, or -1 */
-  int* in_v;          /* circuit input: cylinder velocity or motor speed */
-  int* cmd;           /* circuit input: command of the section driven by this ctrl, or -1 */
-  double* lmin;       /* retracted pin-to-pin length, m */
+  int* elem;          /* circuit element (an actuator: cylinder or motor) */
+  int* in_x;          /* circuit input: its position (cylinder extension, motor angle) */
+  int* in_v;          /* circuit input: its velocity (cylinder velocity, motor joint speed) */
+  int* cmd;           /* circuit input: command of the spool driven by this ctrl, or -1 */
+  double* offset;     /* host length minus the position input (retracted pin-to-pin length), m */
+  double* force;      /* the actuators' outputs of compute, N or N*m */
   int sensor;         /* sensor id of the instance's signal sensor, or -1 */
   int warned_nan;     /* NaN ctrl reported */
   int warned_fail;    /* failed step reported */
@@ -110,21 +110,14 @@ static void free_data(plugin_data* pd) {
   exh_work_free(pd->work);
   free(pd->act);
   free(pd->elem);
-  free(pd->motor);
   free(pd->in_x);
   free(pd->in_v);
   free(pd->cmd);
-  free(pd->lmin);
+  free(pd->offset);
+  free(pd->force);
   free(pd->dump);
   free(pd->before);
   free(pd);
-}
-
-/* does actuator name `an` bind element name `en`: equal, or ends with it after a prefix */
-static int name_binds(const char* an, const char* en) {
-  size_t la = strlen(an), le = strlen(en);
-  if (la < le) return 0;
-  return strcmp(an + la - le, en) == 0;
 }
 
 /* Checks the model and binds actuators; returns the plugin data or NULL (warned). */
@@ -170,13 +163,13 @@ static plugin_data* build_data(const mjModel* m, int instance, shared_model* sha
   int na = (int)m->nu;
   pd->act = (int*)calloc((size_t)(na + 1), sizeof(int));
   pd->elem = (int*)calloc((size_t)(na + 1), sizeof(int));
-  pd->motor = (int*)calloc((size_t)(na + 1), sizeof(int));
   pd->in_x = (int*)calloc((size_t)(na + 1), sizeof(int));
   pd->in_v = (int*)calloc((size_t)(na + 1), sizeof(int));
   pd->cmd = (int*)calloc((size_t)(na + 1), sizeof(int));
-  pd->lmin = (double*)calloc((size_t)(na + 1), sizeof(double));
-  if (!pd->work || !pd->act || !pd->elem || !pd->motor || !pd->in_x || !pd->in_v || !pd->cmd ||
-      !pd->lmin)
+  pd->offset = (double*)calloc((size_t)(na + 1), sizeof(double));
+  pd->force = (double*)calloc((size_t)(na + 1), sizeof(double));
+  if (!pd->work || !pd->act || !pd->elem || !pd->in_x || !pd->in_v || !pd->cmd ||
+      !pd->offset || !pd->force)
     goto fail;
   int ne = exh_nelement(em);
   int* bound = (int*)calloc((size_t)ne, sizeof(int));
@@ -190,17 +183,7 @@ static plugin_data* build_data(const mjModel* m, int instance, shared_model* sha
       free(bound);
       goto fail;
     }
-    int best = -1;
-    size_t bl = 0;
-    for (int e = 0; e < ne; e++) {
-      const char* ty = exh_element_type(em, e);
-      if (strcmp(ty, "cylinder") && strcmp(ty, "motor")) continue;
-      const char* en = exh_element_name(em, e);
-      if (name_binds(an, en) && strlen(en) > bl) {
-        best = e;
-        bl = strlen(en);
-      }
-    }
+    int best = exh_actuator_bind(em, an);
     if (best < 0) {
       mju_warning("excahyd: plugin instance '%s': actuator '%s' matches no cylinder or motor "
                   "of the netlist (its name must equal the element's name, or end with it)",
@@ -216,12 +199,21 @@ static plugin_data* build_data(const mjModel* m, int instance, shared_model* sha
     }
     bound[best] = 1;
     const char* en = exh_element_name(em, best);
+    const char* ty = exh_element_type(em, best);
+    exh_actuator_info info;
+    char err[512];
+    if (exh_actuator_info_get(em, best, &info, err, (int)sizeof err) != 0) {
+      mju_warning("excahyd: %s (actuator '%s')", err, an);
+      free(bound);
+      goto fail;
+    }
     int k = pd->nbind++;
     pd->act[k] = i;
     pd->elem[k] = best;
-    pd->cmd[k] = -1;
-    pd->motor[k] = strcmp(exh_element_type(em, best), "motor") == 0;
-    char key[2 * EXH_NAMELEN + 8];
+    pd->cmd[k] = info.in_cmd;
+    pd->in_x[k] = info.in_pos;
+    pd->in_v[k] = info.in_vel;
+    pd->offset[k] = info.offset;
     if (m->actuator_gear[6 * i] != 1.0)
       mju_warning("excahyd: actuator '%s': gear %g is not 1; the circuit's own geometry (cylinder "
                   "on its tendon, motor `gear`) sets the transmission, so the force is scaled "
@@ -229,94 +221,60 @@ static plugin_data* build_data(const mjModel* m, int instance, shared_model* sha
     if (m->actuator_forcelimited[i])
       mju_warning("excahyd: actuator '%s': forcerange clips the hydraulic force after the "
                   "circuit computed it; the circuit does not know (remove forcerange)", an);
-    if (!pd->motor[k]) {
+    double acc0 = m->actuator_acc0[m->actuator_outadr[i]];
+    if (info.transmission == EXH_TRN_TENDON) {
       int t = m->actuator_trnid[2 * i];
       if (m->actuator_trntype[i] != mjTRN_TENDON || m->tendon_num[t] != 2 ||
           m->wrap_type[m->tendon_adr[t]] != mjWRAP_SITE ||
           m->wrap_type[m->tendon_adr[t] + 1] != mjWRAP_SITE) {
-        mju_warning("excahyd: actuator '%s' (cylinder %s): must act on a spatial tendon with "
-                    "exactly two sites, the cylinder pins", an, en);
+        mju_warning("excahyd: actuator '%s' (%s %s): must act on a spatial tendon with "
+                    "exactly two sites, the %s pins", an, ty, en, ty);
         free(bound);
         goto fail;
       }
-      double lmin = exh_element_param(em, best, "Lmin");
-      double stroke = exh_element_param(em, best, "stroke");
-      if (!(lmin > 0)) {
-        mju_warning("excahyd: cylinder %s (actuator '%s'): give Lmin, its pin-to-pin length "
-                    "when retracted (m), in the netlist", en, an);
-        free(bound);
-        goto fail;
-      }
-      pd->lmin[k] = lmin;
       /* one end-stop mechanism: the tendon's limits (implicit in MuJoCo's solver) */
-      if (exh_element_param(em, best, "kstop") > 0) {
-        mju_warning("excahyd: cylinder %s: kstop must be 0 in a MuJoCo model (its end stops are "
-                    "the tendon's limits; a stiff stop spring as an explicit force is unstable)",
-                    en);
-        free(bound);
-        goto fail;
-      }
-      if (!m->tendon_limited[t] || fabs(m->tendon_range[2 * t] - lmin) > 1e-6 ||
-          fabs(m->tendon_range[2 * t + 1] - (lmin + stroke)) > 1e-6) {
-        mju_warning("excahyd: cylinder %s: its tendon must be limited to the cylinder's pin "
+      if (!m->tendon_limited[t] || fabs(m->tendon_range[2 * t] - info.lo) > 1e-6 ||
+          fabs(m->tendon_range[2 * t + 1] - info.hi) > 1e-6) {
+        mju_warning("excahyd: %s %s: its tendon must be limited to the %s's pin "
                     "distance range, limited=\"true\" range=\"%g %g\" (Lmin, Lmin + stroke, "
-                    "m): these are its end stops", en, lmin, lmin + stroke);
+                    "m): these are its end stops", ty, en, ty, info.lo, info.hi);
         free(bound);
         goto fail;
       }
-      snprintf(key, sizeof key, "%s.x", en);
-      pd->in_x[k] = exh_input_index(em, key);
-      snprintf(key, sizeof key, "%s.v", en);
-      pd->in_v[k] = exh_input_index(em, key);
     } else {
       if (m->actuator_trntype[i] != mjTRN_JOINT ||
           (m->jnt_type[m->actuator_trnid[2 * i]] != mjJNT_HINGE &&
            m->jnt_type[m->actuator_trnid[2 * i]] != mjJNT_SLIDE)) {
-        mju_warning("excahyd: actuator '%s' (motor %s): must act on a hinge joint", an, en);
+        mju_warning("excahyd: actuator '%s' (%s %s): must act on a hinge joint", an, ty, en);
         free(bound);
         goto fail;
       }
-      pd->lmin[k] = 0.0; /* the joint angle is the motor's `angle` input */
-      snprintf(key, sizeof key, "%s.angle", en);
-      pd->in_x[k] = exh_input_index(em, key);
-      snprintf(key, sizeof key, "%s.w", en);
-      pd->in_v[k] = exh_input_index(em, key);
-      /* the engaged brake is a spring-damper passed to MuJoCo as an explicit torque */
-      double brake = exh_element_param(em, best, "brake");
-      double acc0 = m->actuator_acc0[m->actuator_outadr[i]];
-      double hk = m->opt.timestep * sqrt(exh_element_param(em, best, "brake_k") * acc0);
-      double hc = m->opt.timestep * exh_element_param(em, best, "brake_c") * acc0;
-      if (brake > 0 && (hk > 0.5 || hc > 1.0))
-        mju_warning("excahyd: motor %s: the brake's stiffness or damping is too high for the "
-                    "timestep and the inertia it holds (h sqrt(k/I) = %.2f, keep < 0.5; h c/I = "
-                    "%.2f, keep < 1)", en, hk, hc);
     }
+    /* a hold passed to MuJoCo as an explicit torque (the engaged brake, a spring-damper) */
+    double hk = m->opt.timestep * sqrt(info.k_held * acc0);
+    double hc = m->opt.timestep * info.c_held * acc0;
+    if ((info.k_held > 0 || info.c_held > 0) && (hk > 0.5 || hc > 1.0))
+      mju_warning("excahyd: %s %s: the brake's stiffness or damping is too high for the "
+                  "timestep and the inertia it holds (h sqrt(k/I) = %.2f, keep < 0.5; h c/I = "
+                  "%.2f, keep < 1)", ty, en, hk, hc);
+    /* hydraulic natural frequency against the timestep (explicit coupling across the oil
+     * spring is stable for h w < 2): w^2 = k_oil/m_eff with m_eff = 1/actuator_acc0 */
+    double w = sqrt(info.k_oil * acc0);
+    if (!share && m->opt.timestep * w > 1.0)
+      mju_warning("excahyd: %s %s: hydraulic natural frequency %.0f rad/s is too high for "
+                  "the timestep %g s (h w = %.2f; the coupling is stable for h w < 2): use a "
+                  "smaller timestep", ty, en, w, m->opt.timestep, m->opt.timestep * w);
   }
   for (int e = 0; e < ne; e++) {
-    const char* ty = exh_element_type(em, e);
-    if ((!strcmp(ty, "cylinder") || !strcmp(ty, "motor")) && !bound[e]) {
+    if ((exh_element_roles(em, e) & EXH_ROLE_ACTUATOR) && !bound[e]) {
       mju_warning("excahyd: plugin instance '%s': %s %s has no actuator (add <plugin name=\"%s\" "
-                  "instance=\"%s\" .../> under <actuator>)", iname, ty, exh_element_name(em, e),
-                  exh_element_name(em, e), iname);
+                  "instance=\"%s\" .../> under <actuator>)", iname, exh_element_type(em, e),
+                  exh_element_name(em, e), exh_element_name(em, e), iname);
       free(bound);
       goto fail;
     }
   }
   free(bound);
-  /* which actuator's ctrl drives which section: the element a section's `drive=` names */
-  for (int e = 0; e < ne; e++) {
-    const exh_elem* el = &em->elem[e];
-    const exh_type* t = el->type;
-    for (int q = 0; q < t->nparam; q++) {
-      if (t->params[q].kind != EXH_PELEM || el->node[q] < 0) continue;
-      for (int k = 0; k < pd->nbind; k++)
-        if (pd->elem[k] == el->node[q]) {
-          char key[EXH_NAMELEN + 8];
-          snprintf(key, sizeof key, "%s.cmd", el->name);
-          pd->cmd[k] = exh_input_index(em, key);
-        }
-    }
-  }
   pd->profile = getenv("EXCAHYD_PROFILE") != NULL;
   const char* dump = getenv("EXCAHYD_DUMP");
   if (dump && *dump) {
@@ -329,23 +287,6 @@ static plugin_data* build_data(const mjModel* m, int instance, shared_model* sha
   pd->sensor = -1;
   for (int s = 0; s < m->nsensor; s++)
     if (m->sensor_plugin[s] == instance) pd->sensor = s;
-  /* hydraulic natural frequency against the timestep (explicit coupling across the
-   * oil spring is stable for h w < 2): w^2 = beta (AA^2/VA + AB^2/VB)/m_eff with m_eff
-   * = 1/actuator_acc0, chambers at mid-stroke, hoses included, beta of the gas-free oil */
-  for (int k = 0; k < pd->nbind && !share; k++) {
-    if (pd->motor[k]) continue;
-    const exh_elem* el = &em->elem[pd->elem[k]];
-    double AA = el->aux[0], AB = el->aux[1], L = exh_element_param(em, pd->elem[k], "stroke");
-    const exh_node* na_ = &em->node[el->node[0]];
-    const exh_node* nb_ = &em->node[el->node[1]];
-    double VA = na_->vfix + AA * 0.5 * L, VB = nb_->vfix + AB * 0.5 * L;
-    double acc0 = m->actuator_acc0[m->actuator_outadr[pd->act[k]]];
-    double w = sqrt(em->fluid.beta * (AA * AA / VA + AB * AB / VB) * acc0);
-    if (m->opt.timestep * w > 1.0)
-      mju_warning("excahyd: cylinder %s: hydraulic natural frequency %.0f rad/s is too high for "
-                  "the timestep %g s (h w = %.2f; the coupling is stable for h w < 2): use a "
-                  "smaller timestep", el->name, w, m->opt.timestep, m->opt.timestep * w);
-  }
   return pd;
 fail:
   free_data(pd);
@@ -392,17 +333,15 @@ static void compute_cb(const mjModel* m, mjData* d, int instance, int capability
   const exh_model* em = pd->sm->model;
   double* st = d->plugin_state + m->plugin_stateadr[instance];
   if (capability_bit & mjPLUGIN_ACTUATOR) {
-    /* node pressures once for all actuators (exh_actuator_output fills them per call) */
-    double* pn = pd->work->pn;
-    exh_node_pressures(em, st + em->off_y, pn);
+    /* forces see the current motion (advance overwrites both inputs) */
     for (int k = 0; k < pd->nbind; k++) {
       int out = m->actuator_outadr[pd->act[k]];
-      /* forces see the current motion (advance overwrites both inputs) */
-      exh_set_input(em, st, pd->in_x[k], d->actuator_length[out] - pd->lmin[k]);
+      exh_set_input(em, st, pd->in_x[k], d->actuator_length[out] - pd->offset[k]);
       exh_set_input(em, st, pd->in_v[k], d->actuator_velocity[out]);
-      d->actuator_force[out] =
-          exh_actuator_force(&em->elem[pd->elem[k]], pn, st + em->off_u, st + em->off_d);
     }
+    exh_actuator_outputs(em, pd->work, st, pd->nbind, pd->elem, pd->force);
+    for (int k = 0; k < pd->nbind; k++)
+      d->actuator_force[m->actuator_outadr[pd->act[k]]] = pd->force[k];
   }
   if ((capability_bit & mjPLUGIN_SENSOR) && pd->sensor >= 0)
     exh_signals(em, pd->work, st, d->sensordata + m->sensor_adr[pd->sensor]);
@@ -418,7 +357,7 @@ static void advance_cb(const mjModel* m, mjData* d, int instance) {
   for (int k = 0; k < pd->nbind; k++) {
     int a = pd->act[k], out = m->actuator_outadr[a];
     double v1 = moment_velocity(m, d, out);
-    exh_set_input(em, st, pd->in_x[k], d->actuator_length[out] - pd->lmin[k]);
+    exh_set_input(em, st, pd->in_x[k], d->actuator_length[out] - pd->offset[k]);
     exh_set_input(em, st, pd->in_v[k], v1);
     if (pd->cmd[k] >= 0) {
       double c = d->ctrl[m->actuator_ctrladr[a]];

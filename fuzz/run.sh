@@ -64,7 +64,7 @@ MJLIB=$(ls "$MJ"/libmujoco.so.* | head -1)
 BUILD=${FUZZ_BUILD:-$(mktemp -d /tmp/exh-fuzz-build.XXXXXX)}
 mkdir -p "$BUILD" "$ARTIFACTS"
 CSRC=${FUZZ_CSRC:-$ROOT/csrc}
-SRCS=("$CSRC"/*.c)
+SRCS=("$CSRC"/*.c "$CSRC"/elements/*.c)
 echo "== building $BUILD/fuzz_netlist from $CSRC"
 clang -g -O1 -std=c11 -fno-omit-frame-pointer \
   -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \

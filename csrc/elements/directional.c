@@ -1,0 +1,264 @@
+/* Spool-driven valves: the variable orifice (2-way) and the open-centre 6-way section. */
+#include "family.h"
+
+void exh_spool_init(const exh_model* m, const exh_elem* e, double* u, double* y, double* ds) {
+  u[e->u0] = 0.0;
+  for (int i = 0; i < e->ny; i++) y[e->y0 + i] = 0.0;
+}
+double exh_spool_ytol(const exh_elem* e, int k) { return k == 1 ? 1e-6 : 1e-9; }
+EXH_INPUTS(SPOOL, EXH_CMD_INPUTS);
+
+/* ======================================================================== */
+/* varorifice                                                                 */
+#define VARORIFICE_PARAMS(X)                                                                 \
+  X(VO_IN, PORT("in", "upstream port"))                                                      \
+  X(VO_OUT, PORT("out", "downstream port"))                                                  \
+  X(VO_AMAX, NUM("amax", "m^2", "area at full opening (linear law)", 0, 0, 0, 1))            \
+  X(VO_STROKE, NUM("stroke", "m", "spool travel at command 1", 1, 0, 1e-5, 1))               \
+  X(VO_H0, NUM("h0", "m", "overlap: travel before the edge opens (negative = underlap)", 0,  \
+               0, -1, 1))                                                                    \
+  X(VO_TAB, TAB("table", "m:m^2", "area against spool travel; replaces amax/h0"))            \
+  X(VO_LEAK, NUM("leak", "m^2", "leakage area when closed", 0, 0, 0, 1))                     \
+  X(VO_CD, NUM("Cd", "-", "discharge coefficient", 0, 0.62, 0.05, 1))                        \
+  X(VO_TAU, NUM("tau", "s", "spool time constant (first order); 0 with wn = 0: no lag", 0,   \
+                0, 0, 10))                                                                   \
+  X(VO_WN, NUM("wn", "rad/s", "spool natural frequency (second order, overrides tau)", 0, 0, \
+               0, 1e5))                                                                      \
+  X(VO_ZETA, NUM("zeta", "-", "spool damping ratio (second order)", 0, 0.7, 0, 10))
+EXH_PARAMS(VO, VARORIFICE_PARAMS);
+#define VARORIFICE_SIGNALS(X)                                                                \
+  X(VO_S_Q, SIG("Q", "m^3/s", "flow in -> out", EXH_SIG_FLOW))                               \
+  X(VO_S_DP, SIG("dp", "Pa", "p_in - p_out", EXH_SIG_PRESSURE))                              \
+  X(VO_S_SPOOL, SIG("spool", "m", "spool position", EXH_SIG_SPOOL))                          \
+  X(VO_S_A, SIG("A", "m^2", "opening area", EXH_SIG_OTHER))                                  \
+  X(VO_S_E, SIG("E", "J", "energy dissipated", EXH_SIG_LOSS))
+EXH_SIGNALS(VO, VARORIFICE_SIGNALS);
+static int varorifice_setup(exh_build* b, exh_elem* e, char* err, int n) {
+  if (e->tab[VO_TAB].n == 0 && !e->given[VO_AMAX])
+    return exh_elem_error(e, "amax", err, n, "give amax (linear law) or table");
+  if (e->tab[VO_TAB].n == 0 && !(e->par[VO_H0] < e->par[VO_STROKE]))
+    return exh_elem_error(e, "h0", err, n, "overlap %g m must be below the stroke %g m",
+                          e->par[VO_H0], e->par[VO_STROKE]);
+  e->aux[0] = 1.0 / (e->par[VO_STROKE] - e->par[VO_H0]); /* edge_area's 1/(stroke - h0) */
+  exh_claim(b, e, spool_order(e, VO_TAU, VO_WN), 1);
+  return 0;
+}
+static void varorifice_eval(const exh_elem* e, exh_ctx* c) {
+  int order = spool_order(e, VO_TAU, VO_WN), col;
+  double stroke = e->par[VO_STROKE];
+  double z = spool_eval(e, c, order, stroke, VO_TAU, VO_WN, VO_ZETA, &col);
+  double dads;
+  double A = edge_area(e, VO_AMAX, VO_H0, VO_TAB, e->aux[0], z, e->par[VO_LEAK], &dads);
+  int k[3] = {col, -1, -1};
+  double dA[3] = {dads, 0, 0};
+  int a = e->node[VO_IN], b = e->node[VO_OUT];
+  double q = path(c, a, b, e->par[VO_CD], A, k, dA);
+  double dp = c->pn[a] - c->pn[b];
+  acc(c, e, 0, dp * q);
+  if (c->sig) {
+    double* s = c->sig + e->s0;
+    s[VO_S_Q] = q; s[VO_S_DP] = dp; s[VO_S_SPOOL] = z; s[VO_S_A] = A;
+    s[VO_S_E] = accv(c, e, 0);
+  }
+}
+const exh_type exh_type_varorifice = {
+    .name = "varorifice",
+    .doc = "Variable orifice (2-way valve) driven by the input `cmd`: spool travel `z = "
+           "cmd*stroke` through the spool dynamics; area `A = amax clip((z - h0)/(stroke - "
+           "h0), 0, 1) + leak` or from `table` (travel -> area); flow as `orifice`.",
+    .roles = EXH_ROLE_SPOOL,
+    EXH_TYPE_PARAMS(VO), EXH_TYPE_SIGNALS(VO), EXH_TYPE_INPUTS(SPOOL),
+    .setup = varorifice_setup,
+    .init = exh_spool_init,
+    .eval = varorifice_eval,
+    .ytol = exh_spool_ytol,
+};
+
+/* ======================================================================== */
+/* section: open-centre 6-way directional valve section                      */
+#define SECTION_PARAMS(X)                                                                    \
+  X(SE_P, PORT("P", "parallel supply from the pump gallery (through the load-check valve)")) \
+  X(SE_T, PORT("T", "return to tank"))                                                       \
+  X(SE_A, PORT("A", "work port A (opened from P by positive travel: extends)"))              \
+  X(SE_B, PORT("B", "work port B (opened from P by negative travel)"))                       \
+  X(SE_C, PORT("C", "centre bypass inlet (from the pump or the previous section's D)"))      \
+  X(SE_D, PORT("D", "centre bypass outlet (to the next section's C, or to tank)"))           \
+  X(SE_STROKE, NUM("stroke", "m", "spool travel at command 1", 0, 0.010, 1e-4, 0.1))         \
+  X(SE_CD, NUM("Cd", "-", "discharge coefficient of all edges", 0, 0.62, 0.05, 1))           \
+  X(SE_LEAK, NUM("leak", "m^2", "leakage area of each metering edge when closed", 0, 0, 0,   \
+                 1e-4))                                                                      \
+  X(SE_TAU, NUM("tau", "s", "spool time constant (first order); 0 with wn = 0: no lag", 0,   \
+                0.02, 0, 10))                                                                \
+  X(SE_WN, NUM("wn", "rad/s", "spool natural frequency (second order, overrides tau)", 0, 0, \
+               0, 1e5))                                                                      \
+  X(SE_ZETA, NUM("zeta", "-", "spool damping ratio (second order)", 0, 0.7, 0, 10))          \
+  X(SE_AMAX_PA, NUM("amax_PA", "m^2", "P->A area at full travel", 0, 1.2e-4, 0, 1e-2))       \
+  X(SE_H0_PA, NUM("h0_PA", "m", "P->A overlap (negative = underlap)", 0, 1.5e-3, -0.05,      \
+                  0.05))                                                                     \
+  X(SE_TAB_PA, TAB("table_PA", "m:m^2", "P->A area against opening travel; replaces "        \
+                   "amax/h0"))                                                               \
+  X(SE_AMAX_PB, NUM("amax_PB", "m^2", "P->B area at full travel", 0, 1.2e-4, 0, 1e-2))       \
+  X(SE_H0_PB, NUM("h0_PB", "m", "P->B overlap", 0, 1.5e-3, -0.05, 0.05))                     \
+  X(SE_TAB_PB, TAB("table_PB", "m:m^2", "P->B area against opening travel"))                 \
+  X(SE_AMAX_AT, NUM("amax_AT", "m^2", "A->T area at full travel", 0, 2.0e-4, 0, 1e-2))       \
+  X(SE_H0_AT, NUM("h0_AT", "m", "A->T overlap", 0, 1.0e-3, -0.05, 0.05))                     \
+  X(SE_TAB_AT, TAB("table_AT", "m:m^2", "A->T area against opening travel"))                 \
+  X(SE_AMAX_BT, NUM("amax_BT", "m^2", "B->T area at full travel", 0, 2.0e-4, 0, 1e-2))       \
+  X(SE_H0_BT, NUM("h0_BT", "m", "B->T overlap", 0, 1.0e-3, -0.05, 0.05))                     \
+  X(SE_TAB_BT, TAB("table_BT", "m:m^2", "B->T area against opening travel"))                 \
+  X(SE_AMAX_CD, NUM("amax_CD", "m^2", "centre bypass area in neutral", 0, 1.5e-4, 0, 1e-2))  \
+  X(SE_CLOSE_CD, NUM("close_CD", "m", "travel (either way) at which the bypass has closed",  \
+                     0, 6e-3, 1e-5, 0.1))                                                    \
+  X(SE_TAB_CD, TAB("table_CD", "m:m^2", "bypass area against |travel|; replaces "            \
+                   "amax_CD/close_CD"))                                                      \
+  X(SE_CHK_PC, NUM("chk_pcrack", "Pa", "cracking pressure of the load-check valve", 0,       \
+                   0.1e6, 0, 1e7))                                                           \
+  X(SE_CHK_PR, NUM("chk_prange", "Pa", "pressure rise from cracking to fully open", 0,       \
+                   0.2e6, 1e3, 1e7))                                                         \
+  X(SE_CHK_AMAX, NUM("chk_amax", "m^2", "load-check area fully open", 0, 3e-4, 1e-7, 1e-2))  \
+  X(SE_DRIVE, REF("drive", "actuator", "actuator element whose MuJoCo ctrl drives this "     \
+                  "spool (twin cylinders: one)", EXH_ROLE_ACTUATOR))
+EXH_PARAMS(SE, SECTION_PARAMS);
+#define SECTION_SIGNALS(X)                                                                   \
+  X(SE_S_SPOOL, SIG("spool", "m", "spool position (positive: P->A and B->T open)",           \
+                    EXH_SIG_SPOOL))                                                          \
+  X(SE_S_QA, SIG("QA", "m^3/s", "flow out of port A (P->A minus A->T)", EXH_SIG_FLOW))       \
+  X(SE_S_QB, SIG("QB", "m^3/s", "flow out of port B (P->B minus B->T)", EXH_SIG_FLOW))       \
+  X(SE_S_QP, SIG("QP", "m^3/s", "parallel supply flow in at P", EXH_SIG_FLOW))               \
+  X(SE_S_QBP, SIG("Qbp", "m^3/s", "centre bypass flow C -> D", EXH_SIG_FLOW))                \
+  X(SE_S_E, SIG("E", "J", "energy dissipated in all edges", EXH_SIG_LOSS))
+EXH_SIGNALS(SE, SECTION_SIGNALS);
+/* the four metering edges: area, overlap and table parameters, in aux order */
+static const int section_edges[4][3] = {{SE_AMAX_PA, SE_H0_PA, SE_TAB_PA},
+                                        {SE_AMAX_PB, SE_H0_PB, SE_TAB_PB},
+                                        {SE_AMAX_AT, SE_H0_AT, SE_TAB_AT},
+                                        {SE_AMAX_BT, SE_H0_BT, SE_TAB_BT}};
+static int section_setup(exh_build* b, exh_elem* e, char* err, int n) {
+  const int (*edges)[3] = section_edges;
+  for (int i = 0; i < 4; i++)
+    if (e->tab[edges[i][2]].n == 0 && !(e->par[edges[i][1]] < e->par[SE_STROKE]))
+      return exh_elem_error(e, SE_par[edges[i][1]].name, err, n,
+                            "overlap %g m must be below the stroke %g m", e->par[edges[i][1]],
+                            e->par[SE_STROKE]);
+  /* reciprocals for the evaluation: aux[0..3] 1/(stroke - h0) of the edges PA, PB, AT, BT,
+   * aux[4] 1/chk_prange, aux[5] 1/close_CD */
+  for (int i = 0; i < 4; i++) e->aux[i] = 1.0 / (e->par[SE_STROKE] - e->par[edges[i][1]]);
+  e->aux[4] = 1.0 / e->par[SE_CHK_PR];
+  e->aux[5] = 1.0 / e->par[SE_CLOSE_CD];
+  exh_claim(b, e, spool_order(e, SE_TAU, SE_WN), 1);
+  return 0;
+}
+/* series combination of a metering edge a1 and the load check a2 */
+static double series_area(double a1, double a2, double* d1, double* d2, int jac) {
+  double s = a1 * a1 + a2 * a2;
+  if (!(a1 > 0) || !(a2 > 0)) {
+    *d1 = a2 > 0 && !(a1 > 0) ? 1.0 : 0.0; /* slope at a1 = 0 is 1 (a2 > 0) */
+    *d2 = a1 > 0 && !(a2 > 0) ? 1.0 : 0.0;
+    return 0.0;
+  }
+  double r = sqrt(s);
+  if (jac) {
+    *d1 = a2 * a2 * a2 / (s * r);
+    *d2 = a1 * a1 * a1 / (s * r);
+  } else {
+    *d1 = *d2 = 0.0; /* not needed without a Jacobian */
+  }
+  return a1 * a2 / r;
+}
+static void section_eval(const exh_elem* e, exh_ctx* c) {
+  int order = spool_order(e, SE_TAU, SE_WN), col;
+  double stroke = e->par[SE_STROKE], cd = e->par[SE_CD], leak = e->par[SE_LEAK];
+  double z = spool_eval(e, c, order, stroke, SE_TAU, SE_WN, SE_ZETA, &col);
+  int nP = e->node[SE_P], nT = e->node[SE_T], nA = e->node[SE_A], nB = e->node[SE_B];
+  int nC = e->node[SE_C], nD = e->node[SE_D];
+  double d, loss = 0;
+  /* P->A, P->B through the load check (area from its own pressure drop) */
+  double qpa, qpb;
+  {
+    double dpa;
+    double a1 = edge_area(e, SE_AMAX_PA, SE_H0_PA, SE_TAB_PA, e->aux[0], z, leak, &dpa);
+    double dr;
+    double r = exh_sramp((c->pn[nP] - c->pn[nA] - e->par[SE_CHK_PC]) * e->aux[4], 0.1, &dr);
+    double a2 = e->par[SE_CHK_AMAX] * r;
+    double da2 = e->par[SE_CHK_AMAX] * dr * e->aux[4];
+    double d1, d2;
+    double A = series_area(a1, a2, &d1, &d2, c->J != NULL);
+    int k[3] = {col, exh_py(c, nP), exh_py(c, nA)};
+    double dA[3] = {d1 * dpa, d2 * da2, -d2 * da2};
+    qpa = path(c, nP, nA, cd, A, k, dA);
+    loss += (c->pn[nP] - c->pn[nA]) * qpa;
+  }
+  {
+    double dpb;
+    double a1 = edge_area(e, SE_AMAX_PB, SE_H0_PB, SE_TAB_PB, e->aux[1], -z, leak, &dpb);
+    double dr;
+    double r = exh_sramp((c->pn[nP] - c->pn[nB] - e->par[SE_CHK_PC]) * e->aux[4], 0.1, &dr);
+    double a2 = e->par[SE_CHK_AMAX] * r;
+    double da2 = e->par[SE_CHK_AMAX] * dr * e->aux[4];
+    double d1, d2;
+    double A = series_area(a1, a2, &d1, &d2, c->J != NULL);
+    int k[3] = {col, exh_py(c, nP), exh_py(c, nB)};
+    double dA[3] = {-d1 * dpb, d2 * da2, -d2 * da2};
+    qpb = path(c, nP, nB, cd, A, k, dA);
+    loss += (c->pn[nP] - c->pn[nB]) * qpb;
+  }
+  /* A->T opens for negative travel, B->T for positive */
+  double qat, qbt;
+  {
+    double A = edge_area(e, SE_AMAX_AT, SE_H0_AT, SE_TAB_AT, e->aux[2], -z, leak, &d);
+    int k[3] = {col, -1, -1};
+    double dA[3] = {-d, 0, 0};
+    qat = path(c, nA, nT, cd, A, k, dA);
+    loss += (c->pn[nA] - c->pn[nT]) * qat;
+  }
+  {
+    double A = edge_area(e, SE_AMAX_BT, SE_H0_BT, SE_TAB_BT, e->aux[3], z, leak, &d);
+    int k[3] = {col, -1, -1};
+    double dA[3] = {d, 0, 0};
+    qbt = path(c, nB, nT, cd, A, k, dA);
+    loss += (c->pn[nB] - c->pn[nT]) * qbt;
+  }
+  /* centre bypass: open in neutral, closed after close_CD either way */
+  double qbp;
+  {
+    double s = fabs(z), sgn = z >= 0 ? 1.0 : -1.0, A;
+    if (e->tab[SE_TAB_CD].n > 0) {
+      A = exh_table_eval(&e->tab[SE_TAB_CD], s, &d);
+      if (A < 0) { A = 0; d = 0; }
+    } else {
+      double r = clip01(s * e->aux[5], &d);
+      A = e->par[SE_AMAX_CD] * (1.0 - r);
+      d *= -e->par[SE_AMAX_CD] * e->aux[5];
+    }
+    int k[3] = {col, -1, -1};
+    double dA[3] = {d * sgn, 0, 0};
+    qbp = path(c, nC, nD, cd, A, k, dA);
+    loss += (c->pn[nC] - c->pn[nD]) * qbp;
+  }
+  acc(c, e, 0, loss);
+  if (c->sig) {
+    double* s = c->sig + e->s0;
+    s[SE_S_SPOOL] = z; s[SE_S_QA] = qpa - qat; s[SE_S_QB] = qpb - qbt; s[SE_S_QP] = qpa + qpb;
+    s[SE_S_QBP] = qbp; s[SE_S_E] = accv(c, e, 0);
+  }
+}
+const exh_type exh_type_section = {
+    .name = "section",
+    .doc = "Open-centre 6-way directional valve section (seed 1 P1-P3). Spool travel z (m) "
+    "follows `cmd*stroke` through first-order (`tau`) or second-order (`wn`, `zeta`) "
+    "dynamics. Each metering edge opens in its own direction: P->A and B->T for z > 0, P->B "
+    "and A->T for z < 0, with `S = amax clip((s - h0)/(stroke - h0), 0, 1) + leak`, s = z or "
+    "-z, h0 > 0 overlapped, h0 < 0 underlapped, or an area table against s. The centre bypass "
+    "C->D is open at z = 0 (`amax_CD`) and closes linearly by |z| = `close_CD` (or "
+    "`table_CD` against |z|). Sections chain along the bypass (D of one to C of the next, the "
+    "last D to tank or to a negative-flow-control orifice) and take parallel supply at P "
+    "through a load-check valve in series with the P->A / P->B edge (`1/A^2 = 1/A_edge^2 + "
+    "1/A_check^2`, check area from p_P - p_port), so the pump unloads through the bypass in "
+    "neutral and oil never flows back from a loaded port to the pump.",
+    .roles = EXH_ROLE_SPOOL,
+    EXH_TYPE_PARAMS(SE), EXH_TYPE_SIGNALS(SE), EXH_TYPE_INPUTS(SPOOL),
+    .setup = section_setup,
+    .init = exh_spool_init,
+    .eval = section_eval,
+    .ytol = exh_spool_ytol,
+};
