@@ -2,15 +2,57 @@
 
 from __future__ import annotations
 
+import enum
 import math
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
 from ._lib import load
 
 ParamValue = float | str | Sequence[tuple[float, float]]
+
+
+def _engine_enum(name: str, prefix: str, base: type[enum.IntEnum] = enum.IntEnum):
+    """A Python enum of the engine's constants PREFIX_* (exh.h is the one source)."""
+    _, lib = load()
+    members = {k[len(prefix):]: getattr(lib, k) for k in dir(lib)
+               if k.startswith(prefix) and not k.startswith("EXH_N")}
+    return base(name, members, module=__name__)
+
+
+#: What an element type is (bit flags; exh.h EXH_ROLE_*): SPOOL, ACTUATOR, PUMP, LINE, ...
+Role = _engine_enum("Role", "EXH_ROLE_", enum.IntFlag)
+#: What a signal is (exh.h EXH_SIG_*): LOSS, WORK_IN, WORK_OUT, FRICTION, STORED, OUTPUT, ...
+SignalKind = _engine_enum("SignalKind", "EXH_SIG_")
+#: What an input is (exh.h EXH_IN_*): CMD, SPEED, POSITION, VELOCITY, JOINTSPEED, OTHER
+InputKind = _engine_enum("InputKind", "EXH_IN_")
+#: Parameter kinds (exh.h EXH_P*): NUM, TABLE, PORT, SENSE, ELEM
+ParamKind = _engine_enum("ParamKind", "EXH_P")
+#: How an actuator reaches the mechanism (exh.h EXH_TRN_*): TENDON, JOINT
+Transmission = _engine_enum("Transmission", "EXH_TRN_")
+#: Parts of the state vector (exh.h EXH_PART_*)
+StatePart = _engine_enum("StatePart", "EXH_PART_")
+
+
+@dataclass(frozen=True)
+class ActuatorInfo:
+    """How a host binds an actuator element (exh.h exh_actuator_info), SI units."""
+
+    transmission: Transmission
+    position_input: str       # input of its position: cylinder extension (m), motor angle (rad)
+    velocity_input: str       # input of its velocity (m/s, or joint speed rad/s)
+    command_input: str | None  # the command of the spool whose drive= names it, or None
+    offset: float             # host coordinate minus the position input (Lmin, m; 0 for a joint)
+    limits: tuple[float, float] | None  # limits the host coordinate must have (m), or None
+    ports: tuple[str, str]    # nodes of its chambers A and B
+    dFdp: tuple[float, float]  # output per chamber pressure, no friction (m^2, or m^3/rad)
+    k_oil: float              # oil-column stiffness at mid-travel, N/m (0: not stated)
+    k_held: float             # stiffness of an explicit hold (parking brake), N*m/rad
+    c_held: float             # its damping, N*m*s/rad
 
 
 def param_text(value: ParamValue) -> str:
@@ -79,6 +121,7 @@ class Circuit:
             ffi.string(lib.exh_element_name(self._m, i)).decode()
             for i in range(lib.exh_nelement(self._m))
         ]
+        self._roles = [lib.exh_element_roles(self._m, i) for i in range(len(self.element_names))]
         self._sidx = {s: i for i, s in enumerate(self.signal_names)}
         self._iidx = {s: i for i, s in enumerate(self.input_names)}
         self._fresh = False
@@ -140,7 +183,8 @@ class Circuit:
         return float(e), float(d[0])
 
     def element_type(self, element: str) -> str:
-        """Type of an element (``cylinder``, ``section``, ...)."""
+        """Type of an element (``cylinder``, ``section``, ...): for showing; ask `roles` what
+        an element is."""
         types = self.__dict__.get("_types")
         if types is None:  # the structure never changes: read it once
             lib, ffi = self._lib, self._ffi
@@ -152,6 +196,86 @@ class Circuit:
             raise KeyError(f"no element {element!r}")
         return types[element]
 
+    # ---- what elements are: roles, references, bindings (asked of the engine) ----------------
+    def roles(self, element: str) -> Role:
+        """The roles of an element's type (``Role.ACTUATOR``, ``Role.SPOOL``, ...)."""
+        return Role(self._roles[self._element(element)])
+
+    def elements_with(self, role: Role) -> list[str]:
+        """The elements having any of the roles, in netlist order."""
+        return [e for e, r in zip(self.element_names, self._roles) if r & int(role)]
+
+    def reference(self, element: str, param: str) -> str | None:
+        """The element that an element-reference parameter (``drive=``, ``spool=``) names."""
+        j = self._lib.exh_element_ref(self._m, self._element(element), param.encode())
+        return self.element_names[j] if j >= 0 else None
+
+    def given(self, element: str) -> dict[str, str]:
+        """The parameters the netlist gave the element, as their value text."""
+        i, ffi, lib = self._element(element), self._ffi, self._lib
+        out = {}
+        t = lib.exh_element_type_index(self._m, i)
+        name, unit, doc = (ffi.new("char**") for _ in range(3))
+        kind, req = ffi.new("int*"), ffi.new("int*")
+        d, lo, hi = (ffi.new("double*") for _ in range(3))
+        for k in range(lib.exh_type_nparam(t)):
+            lib.exh_param_info(t, k, name, unit, doc, kind, req, d, lo, hi)
+            v = lib.exh_element_given(self._m, i, name[0])
+            if v != ffi.NULL:
+                out[ffi.string(name[0]).decode()] = ffi.string(v).decode()
+        return out
+
+    def note(self, element: str) -> str:
+        """The element statement's source note: the comment that ends its line."""
+        return self._ffi.string(self._lib.exh_element_note(self._m, self._element(element))
+                                ).decode()
+
+    def line(self, element: str) -> int:
+        """Line of the element's statement in the netlist text (1-based)."""
+        return int(self._lib.exh_element_line(self._m, self._element(element)))
+
+    def signal_kind(self, name: str) -> SignalKind:
+        """What a signal is (``SignalKind.LOSS``, ``OUTPUT``, ...)."""
+        i = self._sidx.get(name)
+        if i is None:
+            raise KeyError(f"no signal {name!r}")
+        return SignalKind(self._lib.exh_signal_kind(self._m, i))
+
+    def input_kind(self, name: str) -> InputKind:
+        """What an input is (``InputKind.CMD``, ``SPEED``, ...)."""
+        i = self._iidx.get(name)
+        if i is None:
+            raise KeyError(f"no input {name!r}")
+        return InputKind(self._lib.exh_input_kind(self._m, i))
+
+    def element_signals(self, element: str, kind: SignalKind) -> list[str]:
+        """An element's signals of one kind (``c.element_signals("boom", SignalKind.OUTPUT)``)."""
+        return [n for n in self.signal_names
+                if n.rsplit(".", 1)[0] == element and self.signal_kind(n) == kind]
+
+    def actuator_info(self, element: str) -> ActuatorInfo:
+        """How a host binds an actuator element; ValueError when its parameters allow no host
+        model (a cylinder without Lmin or with kstop)."""
+        ffi, lib = self._ffi, self._lib
+        info = ffi.new("exh_actuator_info*")
+        err = ffi.new("char[]", 512)
+        if lib.exh_actuator_info_get(self._m, self._element(element), info, err, 512) != 0:
+            raise ValueError(ffi.string(err).decode())
+        limits = (info.lo, info.hi) if (info.lo, info.hi) != (0.0, 0.0) else None
+        return ActuatorInfo(
+            Transmission(info.transmission), self.input_names[info.in_pos],
+            self.input_names[info.in_vel],
+            self.input_names[info.in_cmd] if info.in_cmd >= 0 else None, float(info.offset),
+            limits, (self.node_names[info.port[0]], self.node_names[info.port[1]]),
+            (float(info.dFdp[0]), float(info.dFdp[1])), float(info.k_oil),
+            float(info.k_held), float(info.c_held))
+
+    def bind_actuator(self, name: str) -> str | None:
+        """The actuator element a host actuator named `name` binds, as the plugin binds it: the
+        element of that name, or the longest one it ends with (``MjSpec.attach`` prefixes)."""
+        j = self._lib.exh_actuator_bind(self._m, name.encode())
+        return self.element_names[j] if j >= 0 else None
+
     def ports(self, element: str) -> dict[str, str]:
         """The nodes on an element's ports and sensed-node parameters, by parameter name."""
         cache = self.__dict__.setdefault("_ports", {})
@@ -162,15 +286,14 @@ class Circuit:
     def _read_ports(self, element: str) -> dict[str, str]:
         i = self._element(element)
         ffi, lib = self._ffi, self._lib
-        t = next(k for k in range(lib.exh_ntype())
-                 if ffi.string(lib.exh_type_name(k)).decode() == self.element_type(element))
+        t = lib.exh_element_type_index(self._m, i)
         out = {}
         name, unit, doc = (ffi.new("char**") for _ in range(3))
         kind, req = ffi.new("int*"), ffi.new("int*")
         d, lo, hi = (ffi.new("double*") for _ in range(3))
         for k in range(lib.exh_type_nparam(t)):
             lib.exh_param_info(t, k, name, unit, doc, kind, req, d, lo, hi)
-            if kind[0] in (2, 3):
+            if kind[0] in (ParamKind.PORT, ParamKind.SENSE):
                 n = lib.exh_element_node(self._m, i, name[0])
                 if n >= 0:
                     out[ffi.string(name[0]).decode()] = self.node_names[n]
@@ -181,7 +304,7 @@ class Circuit:
         resistances), which share its pressure at rest."""
         links: dict[str, set[str]] = {}
         for e in self.element_names:
-            if self.element_type(e) == "orifice":
+            if self.roles(e) & Role.LINE:
                 p = self.ports(e)
                 links.setdefault(p["in"], set()).add(p["out"])
                 links.setdefault(p["out"], set()).add(p["in"])
@@ -195,7 +318,7 @@ class Circuit:
 
     def is_tank(self, node: str) -> bool:
         """Whether a node is a tank (fixed pressure, no volume state)."""
-        return node in self.element_names and self.element_type(node) == "tank"
+        return node in self.element_names and bool(self.roles(node) & Role.TANK)
 
     def _element(self, element: str) -> int:
         i = self._lib.exh_element_index(self._m, element.encode())
@@ -223,8 +346,11 @@ class Circuit:
         self._state[:] = s
         self._fresh = False
 
-    STATE_PARTS = ("inputs", "dynamic", "accumulators", "discrete", "counters", "matrix",
-                   "history")
+    #: the names of the state's parts, by the engine's part index (StatePart)
+    STATE_PARTS: ClassVar[dict[str, StatePart]] = {"inputs": StatePart.INPUT, "dynamic": StatePart.DYNAMIC,
+                   "accumulators": StatePart.ACC, "discrete": StatePart.DISCRETE,
+                   "counters": StatePart.STATS, "matrix": StatePart.JAC,
+                   "history": StatePart.HIST}
 
     def state_part(self, part: str) -> slice:
         """Where a part of the state vector lies: ``inputs``, ``dynamic`` (pressures, spool
@@ -232,7 +358,7 @@ class Circuit:
         ``discrete`` (brake timers), ``counters`` (solver), ``matrix`` (kept iteration
         matrix), ``history`` (the last step's change, for the stage-1 predictor)."""
         off = self._ffi.new("int*")
-        n = self._lib.exh_state_part(self._m, self.STATE_PARTS.index(part), off)
+        n = self._lib.exh_state_part(self._m, int(self.STATE_PARTS[part]), off)
         return slice(off[0], off[0] + n)
 
     def set(self, name: str, value: float) -> None:
