@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .circuit import Circuit, NetlistError
-from .models import circuit_names, circuit_path
+from .models import circuit_names, circuit_path, model_names
 from .scenario import did_you_mean
 
 DEFAULT_SCENARIO = "dig_and_dump"
@@ -201,14 +201,13 @@ def cmd_run(args: argparse.Namespace) -> int:
 # ---- list, export, compare -------------------------------------------------------------------
 
 def cmd_list(args: argparse.Namespace) -> int:
-    from .machine import MODELS
     from .scenario import load_scenario, scenario_names
     print("scenarios (excahyd run NAME):")
     for n in scenario_names():
         sc = load_scenario(n)
         print(f"  {n:24s} {Path(sc.model).stem:14s} {sc.duration:6g} s  {sc.description}")
     print("\nmodels (excahyd info NAME, excahyd view NAME):")
-    for n in MODELS:
+    for n in model_names():
         print(f"  {n}")
     print("\ncircuits (excahyd circuit NAME):")
     for n in circuit_names():

@@ -34,6 +34,7 @@ from .machine import (
     netlist,
     section_drives,
 )
+from .models import model_names
 from .netlistdoc import ElementType, Param, element_types
 
 WIDTH = 100  # target line width of the report
@@ -44,8 +45,7 @@ __all__ = ["Note", "actuator_elements", "describe", "drives", "parameter_notes",
 
 # ---- model resolution ------------------------------------------------------------------------
 def _shipped() -> list[str]:
-    mjcf = model_path("excavator20t").parent
-    return sorted(q.stem for q in mjcf.glob("*.xml") if ".src" not in q.name)
+    return model_names()
 
 
 def resolve_model(model_arg: str | Path) -> tuple[Path, mujoco.MjModel]:

@@ -14,26 +14,15 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from ._lib import plugin_library
 from .circuit import Circuit
+from .models import MODELS
 
 PLUGIN = "excahyd.hydraulics"
-MODELS = ("borex2201", "excavator20t", "rig_cylinder")
-
-
-def _mjcf_dir() -> Path:
-    # installed next to the library (also in editable installs, where the Python sources
-    # stay in the source tree)
-    return Path(plugin_library()).parent / "mjcf"
 
 
 def model_path(name: str) -> Path:
     """Path of a shipped MJCF model: ``borex2201``, ``excavator20t``, ``rig_cylinder``."""
-    p = _mjcf_dir() / f"{name}.xml"
-    if not p.exists():
-        shipped = sorted(q.stem for q in _mjcf_dir().glob("*.xml") if ".src" not in q.name)
-        raise FileNotFoundError(f"no shipped model {name!r}; shipped: {', '.join(shipped)}")
-    return p
+    return MODELS.path(name)
 
 
 def load_model(name: str) -> mujoco.MjModel:

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ._lib import plugin_library
+from .models import SCENARIOS
 
 INTEGRATORS = ("euler", "implicit", "implicitfast")  # the plugin refuses RK4
 
@@ -33,21 +33,15 @@ class ScenarioError(ValueError):
     """A mistake in a scenario file or a CSV input: one line naming the file and the key."""
 
 
-def _scenario_dir() -> Path:
-    # installed next to the library, like the machine models
-    return Path(plugin_library()).parent / "scenarios"
-
-
 def scenario_names() -> list[str]:
     """Names of the shipped scenarios (``excahyd list``)."""
-    return sorted(p.stem for p in _scenario_dir().glob("*.toml"))
+    return SCENARIOS.names()
 
 
 def scenario_path(name: str) -> Path:
     """Path of a shipped scenario by name, or of a scenario file given by path."""
-    p = _scenario_dir() / f"{name}.toml"
-    if p.exists():
-        return p
+    if name in SCENARIOS.names():
+        return SCENARIOS.path(name)
     q = Path(name)
     if q.suffix == ".toml" or q.exists():
         if not q.exists():
