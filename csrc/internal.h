@@ -306,8 +306,8 @@ struct exh_model_ {
   /* offsets in the state array */
   int nd;                     /* discrete states */
   int off_u, off_y, off_a, off_d, off_stat;
-  int off_hist;               /* the last step, for the stage-1 predictor: [valid, h, its change
-                                 of y (ny)]; exh_set_pressure clears valid */
+  int off_hist;               /* the last step, for the stage-1 predictor: [fingerprint of the
+                                 states it ended in (0: none), h, its change of y (ny)] */
   int off_jac;                /* iteration matrix kept between steps: [valid, gamma*h, packed LU (lu.nnz)] */
   exh_lu lu;
   char* netlist;              /* normalised text */
@@ -450,6 +450,13 @@ int exh_parse_number(const char* val, double* out);
 
 /* builds a model from statements (takes ownership of them) */
 exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err, int errlen);
+/* the layout phases of the build (layout.c), in this order after the elements' setup; each
+ * 0, or -1 with a message in err */
+int exh_layout_nodes(exh_model* m, char* err, int errlen);
+int exh_layout_states(exh_model* m, char* err, int errlen);
+int exh_name_io(exh_model* m, char* err, int errlen);
+int exh_tolerances(exh_model* m, char* err, int errlen);
+int exh_jacobian_structure(exh_model* m, char* err, int errlen);
 
 /* ---- solver (solver.c, sparse.c) ---------------------------------------- */
 int exh_lu_plan(exh_lu* lu, int n, const unsigned char* pattern);

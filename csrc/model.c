@@ -1,5 +1,7 @@
-/* Statements -> compiled model: validation against the parameter tables,
- * nodes, state layout, names of inputs and signals, Jacobian structure. */
+/* Statements -> compiled model, in named phases: the header, the fluid and solver defaults,
+ * each statement read against its type's parameter table (pass 1, the types' declare hooks),
+ * element references resolved by role (pass 2), the types' setup (pass 3), then the layout
+ * (layout.c). Also the model's messages and its lifetime. */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -130,28 +132,6 @@ static void free_model(exh_model* m) {
 
 void exh_model_free(exh_model* m) { free_model(m); }
 
-static int add_name(char*** names, const char*** units, int* n, int* cap, const char* a,
-                    const char* b, const char* unit) {
-  if (*n >= *cap) {
-    int nc = *cap ? *cap * 2 : 64;
-    char** q = (char**)realloc(*names, sizeof(char*) * (size_t)nc);
-    if (!q) return -1;
-    *names = q;
-    const char** u = (const char**)realloc((void*)*units, sizeof(char*) * (size_t)nc);
-    if (!u) return -1;
-    *units = u;
-    *cap = nc;
-  }
-  size_t L = strlen(a) + strlen(b) + 2;
-  char* s = (char*)malloc(L);
-  if (!s) return -1;
-  snprintf(s, L, "%s.%s", a, b);
-  (*names)[*n] = s;
-  (*units)[*n] = unit;
-  (*n)++;
-  return 0;
-}
-
 static char* normalise(const exh_stmt* st, int n) {
   size_t L = 1;
   for (int i = 0; i < n; i++) {
@@ -172,14 +152,7 @@ static char* normalise(const exh_stmt* st, int n) {
   return s;
 }
 
-/* ---- phases of the build ---------------------------------------------------------------- */
-
-/* the type of a role that one statement at most has (fluid, solver) */
-static const exh_type* role_type(int role) {
-  for (int i = 0; i < exh_ntypes; i++)
-    if (exh_types[i]->roles & role) return exh_types[i];
-  return NULL;
-}
+/* ---- phases of the build (the layout phases are in layout.c) ----------------------------- */
 
 /* the first statement is the format header */
 static int check_header(const exh_stmt* st, int nst, const char* source, char* err,
@@ -421,199 +394,6 @@ static int setup_elements(exh_build* b, char* err, int errlen) {
   return 0;
 }
 
-/* nodes: volumes checked, pressure states, the compact arrays of the hot loops */
-static int layout_nodes(exh_model* m, char* err, int errlen) {
-  for (int n = 0; n < m->nnode; n++) {
-    exh_node* nd = &m->node[n];
-    if (nd->tank >= 0) continue;
-    if (!(nd->vfix > 0)) {
-      /* name the first element that uses it, with its port */
-      for (int i = 0; i < m->nelem; i++)
-        for (int k = 0; k < m->elem[i].type->nparam; k++)
-          if ((m->elem[i].type->params[k].kind == EXH_PPORT ||
-               m->elem[i].type->params[k].kind == EXH_PSENSE) &&
-              m->elem[i].node[k] == n) {
-            const char* port = m->elem[i].type->params[k].name;
-            return exh_elem_error(&m->elem[i], port, err, errlen,
-                                  "node '%s' (port '%s' of %s) has no volume: declare 'node %s "
-                                  "V=...' (m^3) or make it a tank", nd->name, port,
-                                  m->elem[i].name, nd->name);
-          }
-      snprintf(err, (size_t)errlen, "%s: node '%s' has no volume", m->source, nd->name);
-      return -1;
-    }
-    if (nd->nports == 0 && nd->decl >= 0)
-      return exh_elem_error(&m->elem[nd->decl], NULL, err, errlen,
-                            "node '%s' is connected to no element", nd->name);
-    nd->vmin = 0.01 * nd->vfix;
-    nd->yi = m->npress++;
-  }
-  size_t nn = (size_t)(m->nnode > 0 ? m->nnode : 1);
-  m->node_yi = (int*)malloc(sizeof(int) * nn);
-  m->node_ptank = (double*)malloc(sizeof(double) * 4 * nn);
-  m->evals = (const exh_elem**)malloc(sizeof(exh_elem*) * (size_t)(m->nelem > 0 ? m->nelem : 1));
-  if (!m->node_yi || !m->node_ptank || !m->evals) return exh_oom(err, errlen);
-  m->node_vfix = m->node_ptank + m->nnode;
-  m->node_vmin = m->node_vfix + m->nnode;
-  m->node_cwall = m->node_vmin + m->nnode;
-  for (int n = 0; n < m->nnode; n++) {
-    m->node_yi[n] = m->node[n].yi;
-    m->node_ptank[n] = m->node[n].ptank;
-    m->node_vfix[n] = m->node[n].vfix;
-    m->node_vmin[n] = m->node[n].vmin;
-    m->node_cwall[n] = m->node[n].cwall;
-  }
-  m->neval = 0;
-  for (int i = 0; i < m->nelem; i++)
-    if (m->elem[i].type->eval) m->evals[m->neval++] = &m->elem[i];
-  return 0;
-}
-
-/* the state array: dynamic states after the pressures; accumulators 2 per node, then the
- * elements'; inputs; discrete states; counters (the kept matrix and the predictor's history
- * follow once the Jacobian's structure is known) */
-static int layout_states(exh_model* m, char* err, int errlen) {
-  m->ny = m->npress;
-  m->nacc = 2 * m->nnode;
-  for (int n = 0; n < m->nnode; n++) m->node[n].a0 = 2 * n;
-  for (int i = 0; i < m->nelem; i++) {
-    exh_elem* e = &m->elem[i];
-    e->y0 = m->ny;
-    m->ny += e->ny;
-    e->a0 = m->nacc;
-    m->nacc += e->nacc;
-    e->u0 = m->ninput;
-    m->ninput += e->type->ninput;
-    e->d0 = m->nd;
-    m->nd += e->nd;
-  }
-  if (m->ny == 0) {
-    snprintf(err, (size_t)errlen, "%s: the circuit has no node with a pressure state",
-             m->source);
-    return -1;
-  }
-  m->off_u = 0;
-  m->off_y = m->ninput;
-  m->off_a = m->off_y + m->ny;
-  m->off_d = m->off_a + m->nacc;
-  m->off_stat = m->off_d + m->nd;
-  m->nstate = m->off_stat + EXH_ST_COUNT;
-  return 0;
-}
-
-/* names, units and kinds of inputs and signals */
-static int name_io(exh_model* m, char* err, int errlen) {
-  int cap = 0, n = 0;
-  for (int i = 0; i < m->nelem; i++) {
-    exh_elem* e = &m->elem[i];
-    for (int k = 0; k < e->type->ninput; k++)
-      if (add_name(&m->input_name, &m->input_unit, &n, &cap, e->name,
-                   e->type->inputs[k].name, e->type->inputs[k].unit))
-        return exh_oom(err, errlen);
-  }
-  m->input_kind = (unsigned char*)calloc((size_t)(n > 0 ? n : 1), 1);
-  if (!m->input_kind) return exh_oom(err, errlen);
-  for (int i = 0, k = 0; i < m->nelem; i++)
-    for (int j = 0; j < m->elem[i].type->ninput; j++, k++)
-      m->input_kind[k] = (unsigned char)m->elem[i].type->inputs[j].kind;
-  cap = 0;
-  n = 0;
-  static const char* nq[4] = {"p", "V", "Vin", "E"};
-  static const char* nu[4] = {"Pa", "m^3", "m^3", "J"};
-  for (int i = 0; i < m->nnode; i++) {
-    m->node[i].s0 = n;
-    for (int k = 0; k < 4; k++)
-      if (add_name(&m->signal_name, &m->signal_unit, &n, &cap, m->node[i].name, nq[k], nu[k]))
-        return exh_oom(err, errlen);
-  }
-  for (int i = 0; i < m->nelem; i++) {
-    exh_elem* e = &m->elem[i];
-    e->s0 = n;
-    for (int k = 0; k < e->type->nsignal; k++)
-      if (add_name(&m->signal_name, &m->signal_unit, &n, &cap, e->name,
-                   e->type->signals[k].name, e->type->signals[k].unit))
-        return exh_oom(err, errlen);
-  }
-  /* the solver's counters, named after its statement */
-  static const char* sq[EXH_ST_COUNT] = {"iter", "substeps", "fails", "cav", "steps", "be"};
-  const char* solver = role_type(EXH_ROLE_SOLVER)->name;
-  for (int k = 0; k < EXH_ST_COUNT; k++)
-    if (add_name(&m->signal_name, &m->signal_unit, &n, &cap, solver, sq[k], "-"))
-      return exh_oom(err, errlen);
-  m->nsignal = n;
-  return 0;
-}
-
-/* absolute tolerance per dynamic state: 1 Pa for pressures, the type's for its states */
-static int tolerances(exh_model* m, char* err, int errlen) {
-  m->yscale = (double*)malloc(sizeof(double) * (size_t)m->ny);
-  if (!m->yscale) return exh_oom(err, errlen);
-  for (int i = 0; i < m->npress; i++) m->yscale[i] = 1.0; /* Pa */
-  for (int i = 0; i < m->nelem; i++) {
-    exh_elem* e = &m->elem[i];
-    for (int k = 0; k < e->ny; k++)
-      m->yscale[e->y0 + k] = e->type->ytol ? e->type->ytol(e, k) : 1e-9; /* m: spools */
-  }
-  /* these absolute tolerances belong to the default rtol (the solver table's); a tighter
-   * rtol tightens them in proportion (else the 1 Pa floor would cap the accuracy of a tight
-   * rtol: at h = 1e-6 s and rtol = 1e-12 it bounded the error at 1e-8 of the pressure) */
-  if (m->rtol < EXH_RTOL_DEFAULT)
-    for (int i = 0; i < m->ny; i++) m->yscale[i] *= m->rtol / EXH_RTOL_DEFAULT;
-  return 0;
-}
-
-/* the Jacobian's structure (evaluated in pattern mode at the initial state), its row lists
- * and the sparse LU plan; then the kept matrix and the predictor's history in the state */
-static int jacobian_structure(exh_model* m, char* err, int errlen) {
-  exh_work* w = exh_work_new(m);
-  double* s = (double*)calloc((size_t)m->nstate, sizeof(double));
-  unsigned char* pat = (unsigned char*)calloc((size_t)m->ny * (size_t)m->ny, 1);
-  int rc = -1;
-  if (!w || !s || !pat) goto done;
-  exh_init_state(m, s);
-  memset(w->J, 0, sizeof(double) * (size_t)m->ny * (size_t)m->ny);
-  exh_eval(m, w, s + m->off_u, s + m->off_y, s + m->off_a, s + m->off_d, 0.0, w->f, w->J, 1,
-           NULL, NULL);
-  for (int i = 0; i < m->ny * m->ny; i++) pat[i] = w->J[i] != 0.0;
-  for (int i = 0; i < m->ny; i++) pat[i * m->ny + i] = 1;
-  int nz = 0;
-  for (int i = 0; i < m->ny * m->ny; i++) nz += pat[i];
-  m->jr_start = (int*)malloc(sizeof(int) * (size_t)(m->ny + 1));
-  m->jr_col = (int*)malloc(sizeof(int) * (size_t)nz);
-  if (!m->jr_start || !m->jr_col) goto done;
-  nz = 0;
-  for (int r = 0; r < m->ny; r++) {
-    m->jr_start[r] = nz;
-    for (int c2 = 0; c2 < m->ny; c2++)
-      if (pat[r * m->ny + c2]) m->jr_col[nz++] = c2;
-  }
-  m->jr_start[m->ny] = nz;
-  if (exh_lu_plan(&m->lu, m->ny, pat) != 0) goto done;
-  /* the last step (stage-1 predictor) and the factored iteration matrix are kept in the
-   * state (reused across steps) */
-  m->off_hist = m->nstate;
-  m->nstate += 2 + m->ny;
-  m->off_jac = m->nstate;
-  m->nstate += 2 + m->lu.nnz;
-  rc = 0;
-done:
-  free(s);
-  free(pat);
-  exh_work_free(w);
-  return rc == 0 ? 0 : exh_oom(err, errlen);
-}
-
-void exh_init_state(const exh_model* m, double* state) {
-  memset(state, 0, sizeof(double) * (size_t)m->nstate);
-  double* u = state + m->off_u;
-  double* y = state + m->off_y;
-  for (int i = 0; i < m->nnode; i++)
-    if (m->node[i].yi >= 0) y[m->node[i].yi] = m->node[i].p0;
-  double* ds = state + m->off_d;
-  for (int i = 0; i < m->nelem; i++)
-    if (m->elem[i].type->init) m->elem[i].type->init(m, &m->elem[i], u, y, ds);
-}
-
 exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err, int errlen) {
   exh_model* m = (exh_model*)calloc(1, sizeof(exh_model));
   if (!m) {
@@ -636,12 +416,12 @@ exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err,
   if (finish_fluid(&m->fluid, err, errlen) != 0) goto fail;
   fix_tables(m);
   if (resolve_refs(m, err, errlen) != 0 || setup_elements(&b, err, errlen) != 0 ||
-      layout_nodes(m, err, errlen) != 0 || layout_states(m, err, errlen) != 0 ||
-      name_io(m, err, errlen) != 0 || tolerances(m, err, errlen) != 0)
+      exh_layout_nodes(m, err, errlen) != 0 || exh_layout_states(m, err, errlen) != 0 ||
+      exh_name_io(m, err, errlen) != 0 || exh_tolerances(m, err, errlen) != 0)
     goto fail;
   m->netlist = normalise(st, nst);
   if (!m->netlist) goto oom;
-  if (jacobian_structure(m, err, errlen) != 0) goto fail;
+  if (exh_jacobian_structure(m, err, errlen) != 0) goto fail;
   return m;
 oom:
   exh_oom(err, errlen);

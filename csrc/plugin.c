@@ -120,6 +120,129 @@ static void free_data(plugin_data* pd) {
   free(pd);
 }
 
+/* Does the MuJoCo transmission of actuator i fit what the actuator element needs
+ * (exh_actuator_info)? 0, or -1 warned. */
+static int check_transmission(const mjModel* m, int i, const char* an, const char* ty,
+                              const char* en, const exh_actuator_info* info) {
+  if (info->transmission == EXH_TRN_TENDON) {
+    int t = m->actuator_trnid[2 * i];
+    if (m->actuator_trntype[i] != mjTRN_TENDON || m->tendon_num[t] != 2 ||
+        m->wrap_type[m->tendon_adr[t]] != mjWRAP_SITE ||
+        m->wrap_type[m->tendon_adr[t] + 1] != mjWRAP_SITE) {
+      mju_warning("excahyd: actuator '%s' (%s %s): must act on a spatial tendon with exactly "
+                  "two sites, the %s pins", an, ty, en, ty);
+      return -1;
+    }
+    /* one end-stop mechanism: the tendon's limits (implicit in MuJoCo's solver) */
+    if (!m->tendon_limited[t] || fabs(m->tendon_range[2 * t] - info->lo) > 1e-6 ||
+        fabs(m->tendon_range[2 * t + 1] - info->hi) > 1e-6) {
+      mju_warning("excahyd: %s %s: its tendon must be limited to the %s's pin distance range, "
+                  "limited=\"true\" range=\"%g %g\" (Lmin, Lmin + stroke, m): these are its "
+                  "end stops", ty, en, ty, info->lo, info->hi);
+      return -1;
+    }
+    return 0;
+  }
+  int j = m->actuator_trnid[2 * i];
+  if (m->actuator_trntype[i] != mjTRN_JOINT ||
+      (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE)) {
+    mju_warning("excahyd: actuator '%s' (%s %s): must act on a hinge joint", an, ty, en);
+    return -1;
+  }
+  return 0;
+}
+
+/* Warnings about actuator i that do not stop the model: a gear other than 1, a forcerange, and
+ * stiffnesses too high for the timestep (explicit forces: the oil column, a brake). */
+static void warn_actuator(const mjModel* m, int i, const char* an, const char* ty,
+                          const char* en, const exh_actuator_info* info, int first) {
+  if (m->actuator_gear[6 * i] != 1.0)
+    mju_warning("excahyd: actuator '%s': gear %g is not 1; the circuit's own geometry (cylinder "
+                "on its tendon, motor `gear`) sets the transmission, so the force is scaled by "
+                "this gear as well", an, m->actuator_gear[6 * i]);
+  if (m->actuator_forcelimited[i])
+    mju_warning("excahyd: actuator '%s': forcerange clips the hydraulic force after the circuit "
+                "computed it; the circuit does not know (remove forcerange)", an);
+  double h = m->opt.timestep, acc0 = m->actuator_acc0[m->actuator_outadr[i]];
+  /* a hold passed to MuJoCo as an explicit torque (the engaged brake, a spring-damper) */
+  double hk = h * sqrt(info->k_held * acc0), hc = h * info->c_held * acc0;
+  if ((info->k_held > 0 || info->c_held > 0) && (hk > 0.5 || hc > 1.0))
+    mju_warning("excahyd: %s %s: the brake's stiffness or damping is too high for the timestep "
+                "and the inertia it holds (h sqrt(k/I) = %.2f, keep < 0.5; h c/I = %.2f, keep "
+                "< 1)", ty, en, hk, hc);
+  /* hydraulic natural frequency against the timestep (explicit coupling across the oil
+   * spring is stable for h w < 2): w^2 = k_oil/m_eff with m_eff = 1/actuator_acc0 */
+  double w = sqrt(info->k_oil * acc0);
+  if (first && h * w > 1.0)
+    mju_warning("excahyd: %s %s: hydraulic natural frequency %.0f rad/s is too high for the "
+                "timestep %g s (h w = %.2f; the coupling is stable for h w < 2): use a smaller "
+                "timestep", ty, en, w, h, h * w);
+}
+
+/* Binds MuJoCo actuator i (of this instance) to its actuator element; bound[] marks the
+ * elements taken. 0, or -1 warned. */
+static int bind_actuator(const mjModel* m, int i, const char* iname, plugin_data* pd,
+                         int* bound, int first) {
+  const exh_model* em = pd->sm->model;
+  const char* an = mj_id2name(m, mjOBJ_ACTUATOR, i);
+  if (!an) {
+    mju_warning("excahyd: plugin instance '%s': actuator %d has no name; name it like its "
+                "cylinder or motor in the netlist", iname, i);
+    return -1;
+  }
+  int e = exh_actuator_bind(em, an);
+  if (e < 0) {
+    mju_warning("excahyd: plugin instance '%s': actuator '%s' matches no cylinder or motor of "
+                "the netlist (its name must equal the element's name, or end with it)", iname,
+                an);
+    return -1;
+  }
+  const char* en = exh_element_name(em, e);
+  const char* ty = exh_element_type(em, e);
+  if (bound[e]) {
+    mju_warning("excahyd: plugin instance '%s': actuator '%s' binds '%s', which another "
+                "actuator binds already", iname, an, en);
+    return -1;
+  }
+  bound[e] = 1;
+  exh_actuator_info info;
+  char err[512];
+  if (exh_actuator_info_get(em, e, &info, err, (int)sizeof err) != 0) {
+    mju_warning("excahyd: %s (actuator '%s')", err, an);
+    return -1;
+  }
+  if (check_transmission(m, i, an, ty, en, &info) != 0) return -1;
+  warn_actuator(m, i, an, ty, en, &info, first);
+  int k = pd->nbind++;
+  pd->act[k] = i;
+  pd->elem[k] = e;
+  pd->cmd[k] = info.in_cmd;
+  pd->in_x[k] = info.in_pos;
+  pd->in_v[k] = info.in_vel;
+  pd->offset[k] = info.offset;
+  return 0;
+}
+
+/* Binds every actuator of the instance; every actuator element must have one. 0, or -1. */
+static int bind_actuators(const mjModel* m, int instance, const char* iname, plugin_data* pd,
+                          int first) {
+  const exh_model* em = pd->sm->model;
+  int ne = exh_nelement(em), rc = 0;
+  int* bound = (int*)calloc((size_t)ne + 1, sizeof(int));
+  if (!bound) return -1;
+  for (int i = 0; i < m->nu && rc == 0; i++)
+    if (m->actuator_plugin[i] == instance) rc = bind_actuator(m, i, iname, pd, bound, first);
+  for (int e = 0; e < ne && rc == 0; e++)
+    if ((exh_element_roles(em, e) & EXH_ROLE_ACTUATOR) && !bound[e]) {
+      mju_warning("excahyd: plugin instance '%s': %s %s has no actuator (add <plugin name=\"%s\" "
+                  "instance=\"%s\" .../> under <actuator>)", iname, exh_element_type(em, e),
+                  exh_element_name(em, e), exh_element_name(em, e), iname);
+      rc = -1;
+    }
+  free(bound);
+  return rc;
+}
+
 /* Checks the model and binds actuators; returns the plugin data or NULL (warned). */
 static plugin_data* build_data(const mjModel* m, int instance, shared_model* share) {
   const char* iname = instance_name(m, instance);
@@ -160,121 +283,18 @@ static plugin_data* build_data(const mjModel* m, int instance, shared_model* sha
     goto fail;
   }
   pd->work = exh_work_new(em);
-  int na = (int)m->nu;
-  pd->act = (int*)calloc((size_t)(na + 1), sizeof(int));
-  pd->elem = (int*)calloc((size_t)(na + 1), sizeof(int));
-  pd->in_x = (int*)calloc((size_t)(na + 1), sizeof(int));
-  pd->in_v = (int*)calloc((size_t)(na + 1), sizeof(int));
-  pd->cmd = (int*)calloc((size_t)(na + 1), sizeof(int));
-  pd->offset = (double*)calloc((size_t)(na + 1), sizeof(double));
-  pd->force = (double*)calloc((size_t)(na + 1), sizeof(double));
+  size_t na = (size_t)m->nu + 1;
+  pd->act = (int*)calloc(na, sizeof(int));
+  pd->elem = (int*)calloc(na, sizeof(int));
+  pd->in_x = (int*)calloc(na, sizeof(int));
+  pd->in_v = (int*)calloc(na, sizeof(int));
+  pd->cmd = (int*)calloc(na, sizeof(int));
+  pd->offset = (double*)calloc(na, sizeof(double));
+  pd->force = (double*)calloc(na, sizeof(double));
   if (!pd->work || !pd->act || !pd->elem || !pd->in_x || !pd->in_v || !pd->cmd ||
       !pd->offset || !pd->force)
     goto fail;
-  int ne = exh_nelement(em);
-  int* bound = (int*)calloc((size_t)ne, sizeof(int));
-  if (!bound) goto fail;
-  for (int i = 0; i < na; i++) {
-    if (m->actuator_plugin[i] != instance) continue;
-    const char* an = mj_id2name(m, mjOBJ_ACTUATOR, i);
-    if (!an) {
-      mju_warning("excahyd: plugin instance '%s': actuator %d has no name; name it like its "
-                  "cylinder or motor in the netlist", iname, i);
-      free(bound);
-      goto fail;
-    }
-    int best = exh_actuator_bind(em, an);
-    if (best < 0) {
-      mju_warning("excahyd: plugin instance '%s': actuator '%s' matches no cylinder or motor "
-                  "of the netlist (its name must equal the element's name, or end with it)",
-                  iname, an);
-      free(bound);
-      goto fail;
-    }
-    if (bound[best]) {
-      mju_warning("excahyd: plugin instance '%s': actuator '%s' binds '%s', which another "
-                  "actuator binds already", iname, an, exh_element_name(em, best));
-      free(bound);
-      goto fail;
-    }
-    bound[best] = 1;
-    const char* en = exh_element_name(em, best);
-    const char* ty = exh_element_type(em, best);
-    exh_actuator_info info;
-    char err[512];
-    if (exh_actuator_info_get(em, best, &info, err, (int)sizeof err) != 0) {
-      mju_warning("excahyd: %s (actuator '%s')", err, an);
-      free(bound);
-      goto fail;
-    }
-    int k = pd->nbind++;
-    pd->act[k] = i;
-    pd->elem[k] = best;
-    pd->cmd[k] = info.in_cmd;
-    pd->in_x[k] = info.in_pos;
-    pd->in_v[k] = info.in_vel;
-    pd->offset[k] = info.offset;
-    if (m->actuator_gear[6 * i] != 1.0)
-      mju_warning("excahyd: actuator '%s': gear %g is not 1; the circuit's own geometry (cylinder "
-                  "on its tendon, motor `gear`) sets the transmission, so the force is scaled "
-                  "by this gear as well", an, m->actuator_gear[6 * i]);
-    if (m->actuator_forcelimited[i])
-      mju_warning("excahyd: actuator '%s': forcerange clips the hydraulic force after the "
-                  "circuit computed it; the circuit does not know (remove forcerange)", an);
-    double acc0 = m->actuator_acc0[m->actuator_outadr[i]];
-    if (info.transmission == EXH_TRN_TENDON) {
-      int t = m->actuator_trnid[2 * i];
-      if (m->actuator_trntype[i] != mjTRN_TENDON || m->tendon_num[t] != 2 ||
-          m->wrap_type[m->tendon_adr[t]] != mjWRAP_SITE ||
-          m->wrap_type[m->tendon_adr[t] + 1] != mjWRAP_SITE) {
-        mju_warning("excahyd: actuator '%s' (%s %s): must act on a spatial tendon with "
-                    "exactly two sites, the %s pins", an, ty, en, ty);
-        free(bound);
-        goto fail;
-      }
-      /* one end-stop mechanism: the tendon's limits (implicit in MuJoCo's solver) */
-      if (!m->tendon_limited[t] || fabs(m->tendon_range[2 * t] - info.lo) > 1e-6 ||
-          fabs(m->tendon_range[2 * t + 1] - info.hi) > 1e-6) {
-        mju_warning("excahyd: %s %s: its tendon must be limited to the %s's pin "
-                    "distance range, limited=\"true\" range=\"%g %g\" (Lmin, Lmin + stroke, "
-                    "m): these are its end stops", ty, en, ty, info.lo, info.hi);
-        free(bound);
-        goto fail;
-      }
-    } else {
-      if (m->actuator_trntype[i] != mjTRN_JOINT ||
-          (m->jnt_type[m->actuator_trnid[2 * i]] != mjJNT_HINGE &&
-           m->jnt_type[m->actuator_trnid[2 * i]] != mjJNT_SLIDE)) {
-        mju_warning("excahyd: actuator '%s' (%s %s): must act on a hinge joint", an, ty, en);
-        free(bound);
-        goto fail;
-      }
-    }
-    /* a hold passed to MuJoCo as an explicit torque (the engaged brake, a spring-damper) */
-    double hk = m->opt.timestep * sqrt(info.k_held * acc0);
-    double hc = m->opt.timestep * info.c_held * acc0;
-    if ((info.k_held > 0 || info.c_held > 0) && (hk > 0.5 || hc > 1.0))
-      mju_warning("excahyd: %s %s: the brake's stiffness or damping is too high for the "
-                  "timestep and the inertia it holds (h sqrt(k/I) = %.2f, keep < 0.5; h c/I = "
-                  "%.2f, keep < 1)", ty, en, hk, hc);
-    /* hydraulic natural frequency against the timestep (explicit coupling across the oil
-     * spring is stable for h w < 2): w^2 = k_oil/m_eff with m_eff = 1/actuator_acc0 */
-    double w = sqrt(info.k_oil * acc0);
-    if (!share && m->opt.timestep * w > 1.0)
-      mju_warning("excahyd: %s %s: hydraulic natural frequency %.0f rad/s is too high for "
-                  "the timestep %g s (h w = %.2f; the coupling is stable for h w < 2): use a "
-                  "smaller timestep", ty, en, w, m->opt.timestep, m->opt.timestep * w);
-  }
-  for (int e = 0; e < ne; e++) {
-    if ((exh_element_roles(em, e) & EXH_ROLE_ACTUATOR) && !bound[e]) {
-      mju_warning("excahyd: plugin instance '%s': %s %s has no actuator (add <plugin name=\"%s\" "
-                  "instance=\"%s\" .../> under <actuator>)", iname, exh_element_type(em, e),
-                  exh_element_name(em, e), exh_element_name(em, e), iname);
-      free(bound);
-      goto fail;
-    }
-  }
-  free(bound);
+  if (bind_actuators(m, instance, iname, pd, !share) != 0) goto fail;
   pd->profile = getenv("EXCAHYD_PROFILE") != NULL;
   const char* dump = getenv("EXCAHYD_DUMP");
   if (dump && *dump) {
