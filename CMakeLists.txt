@@ -34,7 +34,7 @@ set(EXH_ELEMENTS
   csrc/elements/pumps.c csrc/elements/actuators.c csrc/elements/registry.c)
 set(EXH_SOURCES
   csrc/fluid.c ${EXH_ELEMENTS} csrc/netlist.c csrc/model.c csrc/layout.c csrc/solver.c
-  csrc/sparse.c csrc/api.c csrc/loadcheck.c csrc/plugin.c)
+  csrc/sparse.c csrc/api.c csrc/override.c csrc/loadcheck.c csrc/plugin.c)
 
 # A build with extra element types (a contributor's family file, or the test of adding a
 # type): EXCAHYD_EXTRA_FAMILIES lists family files, EXCAHYD_EXTRA_TYPES their type names;
