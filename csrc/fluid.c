@@ -15,7 +15,7 @@
 /* the entrained-air formula at absolute pressure P >= EXH_PABS_MIN, and dE/dP */
 static double air_modulus(const exh_fluid* f, double P, double* dE) {
   /* E = El [1 + a (pa/P)^(1/n)] / [1 + a pa^(1/n) El / (n P^((n+1)/n))]
-   * (MathWorks "Hydraulic Fluid"; parameters.md). */
+   * (MathWorks "Hydraulic Fluid"). */
   double n = f->npoly, a = f->alpha, el = f->beta;
   double P1n = exp(log(P) * f->inv_n);               /* P^(1/n) */
   double r = f->patm_1n / P1n;                       /* (pa/P)^(1/n) */

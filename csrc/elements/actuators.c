@@ -185,7 +185,8 @@ static int cylinder_info(const exh_model* m, const exh_elem* e, exh_actuator_inf
 static const exh_actuator_ops cylinder_ops = {.force = cylinder_force, .info = cylinder_info};
 const exh_type exh_type_cylinder = {
     .name = "cylinder",
-    .doc = "Double-acting cylinder (seed 1 eqs. 6-8 corrected). Chambers `VA = VdA + AA x`, "
+    .doc = "Double-acting cylinder (eqs. 6-8 of \"Modeling a fluid power drive of the excavator "
+    "equipment\", corrected). Chambers `VA = VdA + AA x`, "
     "`VB = VdB + AB (stroke - x)` join the volumes of nodes A and B, with displacement flows "
     "AA v and -AB v. Force on the load `F = pA AA - pB AB - Ff + Fstop`, friction in the "
     "Simscape form `Ff = (Fpre + fc max(pA + pB, 0)) (1 + (Kbrk - 1) exp(-|v|/vbrk)) "

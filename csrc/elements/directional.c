@@ -244,7 +244,8 @@ static void section_eval(const exh_elem* e, exh_ctx* c) {
 }
 const exh_type exh_type_section = {
     .name = "section",
-    .doc = "Open-centre 6-way directional valve section (seed 1 P1-P3). Spool travel z (m) "
+    .doc = "Open-centre 6-way directional valve section (P1-P3 of \"Modeling a fluid power drive of "
+    "the excavator equipment\"). Spool travel z (m) "
     "follows `cmd*stroke` through first-order (`tau`) or second-order (`wn`, `zeta`) "
     "dynamics. Each metering edge opens in its own direction: P->A and B->T for z > 0, P->B "
     "and A->T for z < 0, with `S = amax clip((s - h0)/(stroke - h0), 0, 1) + leak`, s = z or "

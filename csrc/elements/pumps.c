@@ -68,7 +68,8 @@ static void pump_eval(const exh_elem* e, exh_ctx* c) {
 }
 const exh_type exh_type_pump = {
     .name = "pump",
-    .doc = "Fixed-displacement pump (seed 1 eq. 5 corrected): ideal flow `Qi = D w/(2 pi)` "
+    .doc = "Fixed-displacement pump (eq. 5 of \"Modeling a fluid power drive of the excavator "
+    "equipment\", corrected): ideal flow `Qi = D w/(2 pi)` "
     "less the leakage `kleak (p_out - p_in)`, `kleak = (1 - etav) D speed/(2 pi)/prated`, so "
     "that the volumetric efficiency is etav at the rated point. Input `speed` (rad/s) may "
     "vary.",
@@ -214,7 +215,7 @@ const exh_type exh_type_varpump = {
     .doc = "Variable-displacement pump with regulator. Displacement follows the command with a "
     "first-order lag, `D' = (Dcmd - D)/tau`, `Dcmd = max(Dmin, min(D_nfc, D_power, D_cut))`: "
     "negative flow control `D_nfc = Dmax nfc_table(p_nfc)` (default table: 1 up to 0.8 MPa, "
-    "0.15 at 3 MPa, parameters.md section 4); power limit `D_power = 2 pi power/(w p_m)` with "
+    "0.15 at 3 MPa, an estimate for the class); power limit `D_power = 2 pi power/(w p_m)` with "
     "p_m the delivery pressure, or with `cross` the mean of both pumps' (cross-sensing: "
     "`(p1 + p2)/2 Qi = power` on the limit, so two pumps share 2*power); pressure cut-off "
     "falling linearly from Dmax at pcut to Dmin at pcut + pcutrange. Flow and leakage as "

@@ -83,7 +83,8 @@ const exh_type exh_type_check = {
     .name = "check",
     .doc = "Check valve: area `amax sramp((dp - pcrack)/prange) + leak` with dp = p_in - "
     "p_out (sramp: clip to [0, 1] with C1 corners of 10 % width), flow as `orifice`. A "
-    "one-way flow control valve (seed 1 DP1/KO1) is an `orifice` and a `check` between the "
+    "one-way flow control valve (DP1/KO1 of \"Modeling a fluid power drive of the excavator "
+    "equipment\") is an `orifice` and a `check` between the "
     "same two nodes.",
     EXH_TYPE_PARAMS(CK), EXH_TYPE_SIGNALS(CK),
     .setup = check_setup,
@@ -201,11 +202,12 @@ static void relief_eval(const exh_elem* e, exh_ctx* c) {
 }
 const exh_type exh_type_relief = {
     .name = "relief",
-    .doc = "Relief / safety valve (seed 1 eq. 4 corrected). Static: area 0 for dp <= pcrack, "
+    .doc = "Relief / safety valve (eq. 4 of \"Modeling a fluid power drive of the excavator "
+    "equipment\", corrected). Static: area 0 for dp <= pcrack, "
     "rising linearly to amax at dp = pfull, amax above, with C1 corners of width `smooth` "
     "(fraction of pfull - pcrack) inside the range: `A = amax sramp((dp - pcrack)/(pfull - "
     "pcrack)) + leak`, in the middle `A = amax (u - w/2)/(1 - w)`. Dynamic (`dynamic=1`, "
-    "seed 2 Fig. 7): poppet `m x'' = dp As - pcrack As - k x - c x' - 2 Cd A dp cos(theta) + "
+    "Fig. 7 of \"A simulation environment for excavator dynamics\"): poppet `m x'' = dp As - pcrack As - k x - c x' - 2 Cd A dp cos(theta) + "
     "F_stop` with `k = (pfull - pcrack) As/xmax`, `A = amax clip(x/xmax) + leak`, stops at 0 "
     "and xmax that push only.",
     EXH_TYPE_PARAMS(RV), EXH_TYPE_SIGNALS(RV),
