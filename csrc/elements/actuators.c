@@ -127,7 +127,7 @@ static void cylinder_eval(const exh_elem* e, exh_ctx* c) {
   exh_flow(c, a, b, ql);
   exh_jflow(c, a, b, exh_py(c, a), kl);
   exh_jflow(c, a, b, exh_py(c, b), -kl);
-  double fh, ff, fs;
+  double fh, ff, fs = 0.0;
   double F = cyl_force(e, pA, pB, x, v, c->memo + 3 * (e - c->m->elem), &fh, &ff,
                        c->sig ? &fs : NULL);
   acc(c, e, 0, fh * v);
