@@ -16,11 +16,13 @@ from ._lib import load
 ParamValue = float | str | Sequence[tuple[float, float]]
 
 
-def _engine_enum(name: str, prefix: str, base: type[enum.IntEnum] = enum.IntEnum):
-    """A Python enum of the engine's constants PREFIX_* (exh.h is the one source)."""
+def _engine_enum(name: str, prefix: str, base: type[enum.IntEnum] = enum.IntEnum,
+                 exclude: str = "EXH_N"):
+    """A Python enum of the engine's constants PREFIX_* (exh.h is the one source), without the
+    counts EXH_N* and the constants beginning with `exclude`."""
     _, lib = load()
     members = {k[len(prefix):]: getattr(lib, k) for k in dir(lib)
-               if k.startswith(prefix) and not k.startswith("EXH_N")}
+               if k.startswith(prefix) and not k.startswith(("EXH_N", exclude))}
     return base(name, members, module=__name__)
 
 
@@ -31,11 +33,19 @@ SignalKind = _engine_enum("SignalKind", "EXH_SIG_")
 #: What an input is (exh.h EXH_IN_*): CMD, SPEED, POSITION, VELOCITY, JOINTSPEED, OTHER
 InputKind = _engine_enum("InputKind", "EXH_IN_")
 #: Parameter kinds (exh.h EXH_P*): NUM, TABLE, PORT, SENSE, ELEM
-ParamKind = _engine_enum("ParamKind", "EXH_P")
+ParamKind = _engine_enum("ParamKind", "EXH_P", exclude="EXH_PART_")
 #: How an actuator reaches the mechanism (exh.h EXH_TRN_*): TENDON, JOINT
 Transmission = _engine_enum("Transmission", "EXH_TRN_")
 #: Parts of the state vector (exh.h EXH_PART_*)
 StatePart = _engine_enum("StatePart", "EXH_PART_")
+
+
+def types_with(role: Role) -> list[str]:
+    """The element types of the engine's library having any of the roles, in declaration
+    order (``types_with(Role.FLUID | Role.SOLVER)``: the unnamed statements)."""
+    ffi, lib = load()
+    return [ffi.string(lib.exh_type_name(t)).decode() for t in range(lib.exh_ntype())
+            if lib.exh_type_roles(t) & int(role)]
 
 
 @dataclass(frozen=True)
@@ -123,6 +133,9 @@ class Circuit:
         ]
         self._roles = [lib.exh_element_roles(self._m, i) for i in range(len(self.element_names))]
         self._sidx = {s: i for i, s in enumerate(self.signal_names)}
+        self._owned: dict[str, list[int]] = {}  # element or node -> its signals' indices
+        for i, s in enumerate(self.signal_names):
+            self._owned.setdefault(s.rsplit(".", 1)[0], []).append(i)
         self._iidx = {s: i for i, s in enumerate(self.input_names)}
         self._fresh = False
         self.time = 0.0
@@ -210,20 +223,41 @@ class Circuit:
         j = self._lib.exh_element_ref(self._m, self._element(element), param.encode())
         return self.element_names[j] if j >= 0 else None
 
+    def references(self, element: str) -> dict[str, str]:
+        """The elements that an element's reference parameters name, by parameter name."""
+        out = {}
+        for p, kind in self._params(element):
+            if kind == ParamKind.ELEM:
+                target = self.reference(element, p)
+                if target is not None:
+                    out[p] = target
+        return out
+
     def given(self, element: str) -> dict[str, str]:
         """The parameters the netlist gave the element, as their value text."""
         i, ffi, lib = self._element(element), self._ffi, self._lib
         out = {}
-        t = lib.exh_element_type_index(self._m, i)
-        name, unit, doc = (ffi.new("char**") for _ in range(3))
-        kind, req = ffi.new("int*"), ffi.new("int*")
-        d, lo, hi = (ffi.new("double*") for _ in range(3))
-        for k in range(lib.exh_type_nparam(t)):
-            lib.exh_param_info(t, k, name, unit, doc, kind, req, d, lo, hi)
-            v = lib.exh_element_given(self._m, i, name[0])
+        for p, _ in self._params(element):
+            v = lib.exh_element_given(self._m, i, p.encode())
             if v != ffi.NULL:
-                out[ffi.string(name[0]).decode()] = ffi.string(v).decode()
+                out[p] = ffi.string(v).decode()
         return out
+
+    def _params(self, element: str) -> list[tuple[str, ParamKind]]:
+        """The parameters an element's type declares: (name, kind), in declaration order."""
+        t = self._lib.exh_element_type_index(self._m, self._element(element))
+        cache = self.__dict__.setdefault("_type_params", {})
+        if t not in cache:
+            ffi, lib = self._ffi, self._lib
+            name, unit, doc = (ffi.new("char**") for _ in range(3))
+            kind, req = ffi.new("int*"), ffi.new("int*")
+            d, lo, hi = (ffi.new("double*") for _ in range(3))
+            params = []
+            for k in range(lib.exh_type_nparam(t)):
+                lib.exh_param_info(t, k, name, unit, doc, kind, req, d, lo, hi)
+                params.append((ffi.string(name[0]).decode(), ParamKind(kind[0])))
+            cache[t] = params
+        return cache[t]
 
     def note(self, element: str) -> str:
         """The element statement's source note: the comment that ends its line."""
@@ -249,9 +283,18 @@ class Circuit:
         return InputKind(self._lib.exh_input_kind(self._m, i))
 
     def element_signals(self, element: str, kind: SignalKind) -> list[str]:
-        """An element's signals of one kind (``c.element_signals("boom", SignalKind.OUTPUT)``)."""
-        return [n for n in self.signal_names
-                if n.rsplit(".", 1)[0] == element and self.signal_kind(n) == kind]
+        """An element's (or a node's) signals of one kind, in signal order
+        (``c.element_signals("boom", SignalKind.OUTPUT)``, ``c.element_signals("P",
+        SignalKind.STORED)``)."""
+        lib, m = self._lib, self._m
+        return [self.signal_names[i] for i in self._owned.get(element, ())
+                if lib.exh_signal_kind(m, i) == kind]
+
+    def element_inputs(self, element: str, kind: InputKind) -> list[str]:
+        """An element's inputs of one kind, in input order (``c.element_inputs("H1",
+        InputKind.SPEED)``)."""
+        return [n for n in self.input_names
+                if n.rsplit(".", 1)[0] == element and self.input_kind(n) == kind]
 
     def actuator_info(self, element: str) -> ActuatorInfo:
         """How a host binds an actuator element; ValueError when its parameters allow no host
@@ -283,31 +326,30 @@ class Circuit:
             cache[element] = self._read_ports(element)
         return dict(cache[element])
 
+    def flow_ports(self, element: str) -> list[str]:
+        """The nodes on an element's flow ports (not its sensed nodes), in declaration order."""
+        ports = self.ports(element)
+        return [ports[p] for p, kind in self._params(element)
+                if kind == ParamKind.PORT and p in ports]
+
     def _read_ports(self, element: str) -> dict[str, str]:
         i = self._element(element)
-        ffi, lib = self._ffi, self._lib
-        t = lib.exh_element_type_index(self._m, i)
         out = {}
-        name, unit, doc = (ffi.new("char**") for _ in range(3))
-        kind, req = ffi.new("int*"), ffi.new("int*")
-        d, lo, hi = (ffi.new("double*") for _ in range(3))
-        for k in range(lib.exh_type_nparam(t)):
-            lib.exh_param_info(t, k, name, unit, doc, kind, req, d, lo, hi)
-            if kind[0] in (ParamKind.PORT, ParamKind.SENSE):
-                n = lib.exh_element_node(self._m, i, name[0])
+        for p, kind in self._params(element):
+            if kind in (ParamKind.PORT, ParamKind.SENSE):
+                n = self._lib.exh_element_node(self._m, i, p.encode())
                 if n >= 0:
-                    out[ffi.string(name[0]).decode()] = self.node_names[n]
+                    out[p] = self.node_names[n]
         return out
 
     def joined_by_orifices(self, node: str) -> list[str]:
         """The node and every node reached from it through fixed orifices (hose and line
-        resistances), which share its pressure at rest."""
+        resistances, ``Role.LINE``), which share its pressure at rest."""
         links: dict[str, set[str]] = {}
-        for e in self.element_names:
-            if self.roles(e) & Role.LINE:
-                p = self.ports(e)
-                links.setdefault(p["in"], set()).add(p["out"])
-                links.setdefault(p["out"], set()).add(p["in"])
+        for e in self.elements_with(Role.LINE):
+            ends = self.flow_ports(e)
+            for a in ends:
+                links.setdefault(a, set()).update(b for b in ends if b != a)
         seen, todo = {node}, [node]
         while todo:
             for nb in links.get(todo.pop(), ()):
@@ -368,8 +410,9 @@ class Circuit:
             raise KeyError(f"no input {name!r}; inputs: {', '.join(self.input_names)}")
         rc = self._lib.exh_set_input(self._m, self._sp, i, float(value))
         if rc < 0:
+            speed = self.input_kind(name) == InputKind.SPEED
             raise ValueError(f"input {name!r}: {value!r} refused (must be finite"
-                             + (", >= 0" if name.endswith(".speed") else "") + ")")
+                             + (", >= 0" if speed else "") + ")")
         self._fresh = False
 
     def get(self, name: str) -> float:
