@@ -14,7 +14,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from .circuit import Circuit
+from .circuit import Circuit, InputKind, Role
 from .models import MODELS
 
 PLUGIN = "excahyd.hydraulics"
@@ -68,31 +68,23 @@ def circuit(model: mujoco.MjModel, instance: int | None = None) -> Circuit:
 
 
 def section_drives(c: Circuit) -> dict[str, str]:
-    """Valve section -> the actuator element (cylinder or motor) whose ``ctrl`` drives it:
-    the netlist's ``drive=``."""
-    out = {}
-    for line in c.netlist.splitlines():
-        words = line.split()
-        if len(words) > 2 and words[0] == "section":
-            for w in words[2:]:
-                if w.startswith("drive="):
-                    out[words[1]] = w[len("drive="):]
-    return out
+    """Spool element (``Role.SPOOL``: a valve section) -> the actuator element whose
+    ``ctrl`` drives it: the actuator its reference parameter (``drive=``) names, as the
+    engine resolved it. Spools that name no actuator are left out."""
+    return {s: target for s in c.elements_with(Role.SPOOL)
+            for target in c.references(s).values() if c.roles(target) & Role.ACTUATOR}
 
 
 def actuator_elements(model: mujoco.MjModel, instance: int,
                       c: Circuit) -> dict[int, str | None]:
-    """MuJoCo actuator id -> the cylinder or motor it binds, for the actuators of a plugin
-    instance: the element it is named after, or whose name it ends with (``MjSpec.attach``
-    prefixes names), the longest match winning, as the plugin binds them."""
-    elements = [e for e in c.element_names if c.element_type(e) in ("cylinder", "motor")]
+    """MuJoCo actuator id -> the actuator element it binds (``Circuit.bind_actuator``: the
+    element it is named after, or the longest one whose name it ends with, as the plugin
+    binds them), for the actuators of a plugin instance."""
     out: dict[int, str | None] = {}
     for a in range(model.nu):
         if model.actuator_plugin[a] != instance:
             continue
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or ""
-        match = [e for e in elements if name.endswith(e)]
-        out[a] = max(match, key=len) if match else None
+        out[a] = c.bind_actuator(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or "")
     return out
 
 
@@ -161,7 +153,7 @@ def _settled_supply(c: Circuit, state: np.ndarray, seconds: float) -> np.ndarray
         return state
     c.state = state
     for name in c.input_names:
-        if name.endswith((".v", ".w")):
+        if c.input_kind(name) in (InputKind.VELOCITY, InputKind.JOINTSPEED):
             c.set(name, 0.0)
     h = 10e-3  # the steady state is what counts: long L-stable steps reach it cheaply
     c.step(h, max(1, round(seconds / h)))
@@ -217,7 +209,11 @@ def equilibrate(model: mujoco.MjModel, data: mujoco.MjData, instance: int | None
             continue
         f = float(forces[k])
         names[elem] = f
-        nodes = c.ports(elem)
+        info = c.actuator_info(elem)
+        # The arithmetic below reproduces the shipped results bit for bit (tests/test_golden.py):
+        # the generic form from info.dFdp = (gA, gB) is equal in exact arithmetic but rounds
+        # differently (the engine's area is (pi/4 bore) bore, this one pi/4 bore^2), so it
+        # stays type-specific until the golden hashes may change.
         if c.element_type(elem) == "cylinder":
             bore, rod = c.param(elem, "bore"), c.param(elem, "rod")
             aa = np.pi / 4 * bore**2
@@ -230,7 +226,7 @@ def equilibrate(model: mujoco.MjModel, data: mujoco.MjData, instance: int | None
             d, gear = c.param(elem, "D"), c.param(elem, "gear")
             dp = 2 * np.pi * f / (d * gear)
             pa, pb = (p_low + dp, p_low) if dp >= 0 else (p_low, p_low - dp)
-        for node, p in ((nodes["A"], pa), (nodes["B"], pb)):
+        for node, p in zip(info.ports, (pa, pb)):
             for n in c.joined_by_orifices(node):
                 c.set_pressure(n, p)
     _state(model, data, inst)[:] = c.state
