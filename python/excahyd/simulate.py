@@ -29,7 +29,7 @@ import mujoco.rollout
 import numpy as np
 
 from ._lib import mujoco_profiler
-from .circuit import Circuit, NetlistError
+from .circuit import Circuit, InputKind, NetlistError, Role, SignalKind, types_with
 from .machine import (
     PLUGIN,
     actuator_elements,
@@ -113,36 +113,36 @@ _QUANTITY = {"Pa": "pressure", "m^3/s": "flow", "m/s": "velocity", "N": "force",
              "m^3/rev": "displacement", "rad/s": "speed", "rad": "angle", "-": "state"}
 
 
-def _quantity(unit: str, etype: str | None) -> str:
+def _quantity(unit: str, kind: SignalKind) -> str:
+    """The quantity a channel shows, from its unit and the signal's kind: a length is an
+    actuator's extension, a spool's travel, or another position (a relief poppet's)."""
     if unit == "m":
-        return {"cylinder": "extension", "section": "spool"}.get(etype or "", "position")
+        return {SignalKind.POSITION: "extension", SignalKind.SPOOL: "spool"}.get(kind, "position")
     return _QUANTITY.get(unit, unit)
 
 
 def function_groups(c: Circuit) -> dict[str, str]:
     """Assign every element and node of a circuit to a machine function: each actuator
-    (cylinder or motor) with the lines, holding and port valves that reach it through
-    orifices, and the section that drives it; actuators sharing their lines (twin boom
-    cylinders) form one function named by their common prefix (``boomL``, ``boomR`` ->
-    ``boom``). Everything else (pumps, their reliefs, galleries, return) is ``pumps``."""
-    acts = [e for e in c.element_names if c.element_type(e) in ("cylinder", "motor")]
+    (``Role.ACTUATOR``: cylinder or motor) with the lines, work-line valves (``Role.WORKLINE``:
+    holding valves) and port valves that reach its chambers through orifices, and the spool
+    that drives it; actuators sharing their lines (twin boom cylinders) form one function
+    named by their common prefix (``boomL``, ``boomR`` -> ``boom``). Everything else (pumps,
+    their reliefs, galleries, return) is ``pumps``. The actuators must allow a host model
+    (``Circuit.actuator_info``)."""
     node_sets: list[tuple[list[str], set[str]]] = []
-    for a in acts:
-        ports = c.ports(a)
+    worklines = c.elements_with(Role.WORKLINE)
+    for a in c.elements_with(Role.ACTUATOR):
         nodes: set[str] = set()
-        for p in ("A", "B"):
-            nodes |= set(c.joined_by_orifices(ports[p]))
-        # holding valves join line nodes too (pilot-operated check on the load side)
+        for chamber in c.actuator_info(a).ports:
+            nodes |= set(c.joined_by_orifices(chamber))
+        # work-line valves join line nodes too (pilot-operated check on the load side)
         grown = True
         while grown:
             grown = False
-            for e in c.element_names:
-                if c.element_type(e) != "holding":
-                    continue
-                pn = c.ports(e)
-                ends = {pn.get("in"), pn.get("out")}
+            for e in worklines:
+                ends = set(c.flow_ports(e))
                 if ends & nodes and not ends <= nodes:
-                    for n in ends - {None}:
+                    for n in ends:
                         nodes |= set(c.joined_by_orifices(n))
                     grown = True
         for members, ns in node_sets:
@@ -227,9 +227,10 @@ class Simulation:
         circuit = Circuit(plug.config.get("netlist", ""), f"{src}: plugin netlist")
         edits = [(k, v, f"{sc.path}: set.{k}") for k, v in sc.overrides]
         if sc.engine_speed is not None:
-            edits += [(f"{e}.speed", sc.engine_speed, f"{sc.path}: engine_speed")
-                      for e in circuit.element_names
-                      if circuit.element_type(e) in ("pump", "varpump")]
+            # a pump's shaft speed input; its parameter of the same name sets it at reset
+            edits += [(name, sc.engine_speed, f"{sc.path}: engine_speed")
+                      for e in circuit.elements_with(Role.PUMP)
+                      for name in circuit.element_inputs(e, InputKind.SPEED)]
         edits += [(k, v, f"--set {k}={v}") for k, v in overrides]
         circuit = override_parameters(circuit, edits)
         plug.config = {"netlist": circuit.netlist}
@@ -337,14 +338,16 @@ class Simulation:
         self.model.body_inertia[self._pay_body] = self._pay_inertia * mass
 
     def _controls(self) -> np.ndarray:
-        """Commands (nstep x nu) from the scenario's section inputs."""
+        """Commands (nstep x nu) from the scenario's section inputs: each names a spool
+        element (``Role.SPOOL``) whose reference names the actuator whose ctrl drives it
+        (``section_drives``)."""
         sc, m, c = self.scenario, self.model, self.circuit
         drives = section_drives(c)
         h = m.opt.timestep
         self.nstep = max(1, round(self.duration / h))
         t = np.arange(self.nstep) * h
         ctrl = np.zeros((self.nstep, m.nu))
-        sections = [e for e in c.element_names if c.element_type(e) == "section"]
+        sections = c.elements_with(Role.SPOOL)
         for sec, w in sc.inputs.items():
             where = f"{sc.path}: inputs.{sec}"
             if sec not in sections:
@@ -432,11 +435,11 @@ class Simulation:
         a0 = adr["excahyd_run_signals"]
         channels: list[Channel] = []
         cols: list[np.ndarray] = []
-        types = {e: c.element_type(e) for e in c.element_names}
+        solver = types_with(Role.SOLVER)  # its counters (``solver.iter``) are a group of their own
         for k, (name, unit) in enumerate(zip(c.signal_names, c.signal_units)):
             owner = name.rsplit(".", 1)[0]
-            group = self.groups.get(owner, "solver" if owner == "solver" else "pumps")
-            channels.append(Channel(name, unit, group, _quantity(unit, types.get(owner))))
+            group = self.groups.get(owner, owner if owner in solver else "pumps")
+            channels.append(Channel(name, unit, group, _quantity(unit, c.signal_kind(name))))
             cols.append(a0 + k)
         for j in self._joints:
             jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)
@@ -511,11 +514,12 @@ def override_parameters(c: Circuit, edits: Sequence[tuple[str, Any, str]]) -> Ci
     matches."""
     if not edits:
         return c
+    unnamed = types_with(Role.FLUID | Role.SOLVER)  # statements keyed by their type: fluid.rho
     for key, _, where in edits:
         elem, _, param = key.partition(".")
         if not param or not elem:
             raise RunError(f"{where}: write element.parameter=value")
-        if elem not in c.element_names and elem not in ("fluid", "solver"):
+        if elem not in c.element_names and elem not in unnamed:
             raise RunError(f"{where}: no element {elem!r} in the circuit"
                            f"{did_you_mean(elem, c.element_names)}")
     try:
