@@ -102,9 +102,8 @@ def cmd_circuit(args: argparse.Namespace) -> int:
     for nd in c.node_names:
         peak = rows[:, c.signal_names.index(nd + ".p")].max()
         print(f"  {nd:14s} {s[nd + '.p'] / 1e6:10.4f}   peak {peak / 1e6:10.4f}")
-    types = {e: c.element_type(e) for e in c.element_names}
     print()
-    print("\n".join(format_balance(energy_balance(s, types, c.node_names))))
+    print("\n".join(format_balance(energy_balance(s, c))))
     if args.csv:
         print(f"\nwrote {args.csv} ({n + 1} rows, {len(c.signal_names)} signals)")
     return 0

@@ -11,8 +11,10 @@ reaches the mechanism.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
+
+from .circuit import Circuit, SignalKind
 
 
 @dataclass(frozen=True)
@@ -37,22 +39,37 @@ class EnergyBalance:
                                  + self.stored)
 
 
-def energy_balance(signals: Mapping[str, float], element_types: Mapping[str, str],
-                   nodes: Sequence[str]) -> EnergyBalance:
+def energy_balance(signals: Mapping[str, float], circuit: Circuit) -> EnergyBalance:
     """The breakdown from a signal table (``Circuit.signals()`` or one row of a run) and the
-    circuit's element types (``{name: type}``) and node names."""
-    pumps = [e for e, t in element_types.items() if t in ("pump", "varpump")]
-    acts = [e for e, t in element_types.items() if t in ("cylinder", "motor")]
-    losses = {e: signals[e + ".E"] for e, t in element_types.items()
-              if t not in ("node", "tank") and e + ".E" in signals}
-    work = {e: signals[e + ".W"] for e in acts}
-    fric = {}
-    for e in acts:
-        key = e + (".Ef" if element_types[e] == "cylinder" else ".Em")
-        if key in signals:
-            fric[e] = signals[key]
-    stored = sum(signals[n + ".E"] for n in nodes if n + ".E" in signals)
-    return EnergyBalance(sum(signals[p + ".W"] for p in pumps), losses, work, fric, stored)
+    circuit, which says what each signal is (``SignalKind``): the pumps' work put in
+    (``WORK_IN``), each element's loss (``LOSS``), each actuator's work (``WORK_OUT``) and
+    the part of it lost to friction (``FRICTION``), the nodes' stored energy (``STORED``).
+    Signals missing from the table count as absent."""
+    pump_work = sum(v for e in circuit.element_names
+                    for v in _values(signals, circuit, e, SignalKind.WORK_IN))
+    stored = sum(v for n in circuit.node_names
+                 for v in _values(signals, circuit, n, SignalKind.STORED))
+    return EnergyBalance(pump_work, _per_element(signals, circuit, SignalKind.LOSS),
+                         _per_element(signals, circuit, SignalKind.WORK_OUT),
+                         _per_element(signals, circuit, SignalKind.FRICTION), stored)
+
+
+def _values(signals: Mapping[str, float], circuit: Circuit, owner: str,
+            kind: SignalKind) -> list[float]:
+    """The values in the table of an element's (or node's) signals of one kind, J."""
+    return [signals[s] for s in circuit.element_signals(owner, kind) if s in signals]
+
+
+def _per_element(signals: Mapping[str, float], circuit: Circuit,
+                 kind: SignalKind) -> dict[str, float]:
+    """Element -> its signals of one kind, summed (J), for the elements that have one, in
+    netlist order."""
+    out = {}
+    for e in circuit.element_names:
+        vals = _values(signals, circuit, e, kind)
+        if vals:
+            out[e] = sum(vals[1:], vals[0])
+    return out
 
 
 def format_balance(b: EnergyBalance, indent: str = "  ") -> list[str]:

@@ -2,7 +2,8 @@
 reads back to, so the printed summary and the file agree by construction).
 
 - peak pressure of every line (node, tank excluded) and when it occurred;
-- each cylinder's force range (N) and each motor's torque range (N*m);
+- each actuator's output range: a cylinder's force (N), a motor's torque (N*m) (its
+  ``SignalKind.OUTPUT`` signal, with that signal's unit);
 - the motion cycle: from the first instant a spool command leaves neutral (|ctrl| > 1 %)
   to the last instant one is out of neutral;
 - the pump work over the run and where it went (``energy.energy_balance`` on the change of
@@ -15,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .circuit import Circuit
+from .circuit import Circuit, Role, SignalKind
 from .energy import EnergyBalance, energy_balance, format_balance
 from .record import Table
 
@@ -26,13 +27,14 @@ NEUTRAL = 0.01  # |command| below which a spool counts as in neutral (1 % of str
 class Summary:
     duration: float                                   # s simulated (last row's time)
     peaks: list[tuple[str, float, float]]             # (node, peak pressure Pa, at s)
-    forces: list[tuple[str, str, float, float]]       # (actuator, unit, min, max)
+    forces: list[tuple[str, str, float, float]]       # (actuator, unit, min, max): N or N*m
     cycle: tuple[float, float] | None                 # (start s, end s) of the commands
     energy: EnergyBalance
 
 
 def summarize(table: Table, circuit: Circuit) -> Summary:
-    """The summary of a run from its table and its circuit (for names and element types)."""
+    """The summary of a run from its table and its circuit (for names and what elements and
+    signals are)."""
     col = {n: k for k, n in enumerate(table.names)}
     t = table.time
     v = table.values
@@ -44,12 +46,11 @@ def summarize(table: Table, circuit: Circuit) -> Summary:
         i = int(np.argmax(v[:, k]))
         peaks.append((nd, float(v[i, k]), float(t[i])))
     forces = []
-    for e in circuit.element_names:
-        ty = circuit.element_type(e)
-        key, unit = {"cylinder": (".F", "N"), "motor": (".T", "N*m")}.get(ty, (None, None))
-        if key and e + key in col:
-            x = v[:, col[e + key]]
-            forces.append((e, unit, float(x.min()), float(x.max())))
+    for e in circuit.elements_with(Role.ACTUATOR):
+        for name in circuit.element_signals(e, SignalKind.OUTPUT):
+            if name in col:
+                x = v[:, col[name]]
+                forces.append((e, circuit.signal_unit(name), float(x.min()), float(x.max())))
     ctrl = [k for n, k in col.items() if n.startswith("ctrl.")]
     cycle = None
     if ctrl:
@@ -58,9 +59,8 @@ def summarize(table: Table, circuit: Circuit) -> Summary:
             idx = np.flatnonzero(active)
             cycle = (float(t[idx[0]]), float(t[min(idx[-1] + 1, len(t) - 1)]))
     delta = {n: float(v[-1, k] - v[0, k]) for n, k in col.items()}
-    types = {e: circuit.element_type(e) for e in circuit.element_names}
     return Summary(duration=float(t[-1] - t[0]), peaks=peaks, forces=forces, cycle=cycle,
-                   energy=energy_balance(delta, types, circuit.node_names))
+                   energy=energy_balance(delta, circuit))
 
 
 def format_summary(s: Summary) -> list[str]:
@@ -78,8 +78,7 @@ def format_summary(s: Summary) -> list[str]:
         out.append("")
         out.append("actuator force range (min .. max):")
         for e, unit, lo, hi in s.forces:
-            scale, u = (1e3, "kN") if unit == "N" else (1e3, "kN*m")
-            out.append(f"  {e:10s} {lo / scale:9.1f} .. {hi / scale:9.1f} {u}")
+            out.append(f"  {e:10s} {lo / 1e3:9.1f} .. {hi / 1e3:9.1f} k{unit}")
     out.append("")
     out += format_balance(s.energy)
     return out
