@@ -8,7 +8,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from .circuit import Circuit
+from .circuit import Circuit, Role, SignalKind
 from .record import Table
 
 
@@ -20,27 +20,27 @@ def _pyplot():
 
 
 def plot_run(path: Path, table: Table, circuit: Circuit, title: str = "") -> None:
-    """Three panels against time: actuator chamber pressures (MPa), cylinder extensions (m),
-    pump flows (L/min)."""
+    """Three panels against time: actuator chamber pressures (MPa; chamber A solid, B
+    dashed), cylinder extensions (m: the actuators' POSITION signals), pump flows (L/min:
+    each pump's delivered flow ``Q``)."""
     plt = _pyplot()
     col = {n: k for k, n in enumerate(table.names)}
     t = table.time
-    acts = [e for e in circuit.element_names if circuit.element_type(e) in ("cylinder", "motor")]
-    cyls = [e for e in acts if circuit.element_type(e) == "cylinder"]
-    pumps = [e for e in circuit.element_names if circuit.element_type(e) in ("pump", "varpump")]
+    acts = circuit.elements_with(Role.ACTUATOR)
     fig, ax = plt.subplots(3, 1, figsize=(11, 9), sharex=True, constrained_layout=True)
     for e in acts:
-        for side, style in (("pA", "-"), ("pB", "--")):
-            k = col.get(f"{e}.{side}")
+        for name, style in zip(circuit.element_signals(e, SignalKind.PRESSURE), ("-", "--")):
+            k = col.get(name)
             if k is not None:
-                ax[0].plot(t, table.values[:, k] / 1e6, style, lw=1, label=f"{e}.{side}")
+                ax[0].plot(t, table.values[:, k] / 1e6, style, lw=1, label=name)
     ax[0].set_ylabel("chamber pressure [MPa]")
-    for e in cyls:
-        k = col.get(f"{e}.x")
-        if k is not None:
-            ax[1].plot(t, table.values[:, k], lw=1.2, label=f"{e}.x")
+    for e in acts:
+        for name in circuit.element_signals(e, SignalKind.POSITION):
+            k = col.get(name)
+            if k is not None:
+                ax[1].plot(t, table.values[:, k], lw=1.2, label=name)
     ax[1].set_ylabel("cylinder extension [m]")
-    for e in pumps:
+    for e in circuit.elements_with(Role.PUMP):
         k = col.get(f"{e}.Q")
         if k is not None:
             ax[2].plot(t, table.values[:, k] * 6e4, lw=1.2, label=f"{e}.Q")

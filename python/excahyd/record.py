@@ -29,6 +29,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from .circuit import Transmission
 from .machine import actuator_elements, geom_rgba, instances
 from .simulate import Result
 
@@ -186,8 +187,11 @@ def _geom_shape(rr, m: mujoco.MjModel, g: int):
 
 
 def _write_cylinders(rec, rr, res: Result, rows: np.ndarray, times, root: str) -> None:
-    """Each cylinder as a barrel from its base pin and a rod from its rod pin, meeting at the
-    piston: barrel length Lmin (the retracted pin-to-pin length, a stand-in for the tube)."""
+    """Each cylinder (an actuator element on a tendon between two pins,
+    ``Transmission.TENDON``) as a barrel from its base pin and a rod from its rod pin, meeting
+    at the piston: barrel length from the retracted pin-to-pin length Lmin (the binding's
+    offset, a stand-in for the tube), radii from the piston areas (``dFdp``: bore side AA,
+    rod side AB; bore pi/4 d^2 = AA, rod pi/4 d^2 = AA - AB), m."""
     m, c = res.model, res.circuit
     site_index = {m.site(k).name: k for k in range(m.nsite)}
     bound = actuator_elements(m, instances(m)[0], c)
@@ -195,7 +199,10 @@ def _write_cylinders(rec, rr, res: Result, rows: np.ndarray, times, root: str) -
         name = m.actuator(a).name
         if m.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_TENDON:
             continue
-        if elem is None or c.element_type(elem) != "cylinder":
+        if elem is None:
+            continue
+        info = c.actuator_info(elem)
+        if info.transmission != Transmission.TENDON:
             continue
         ten = m.actuator_trnid[a, 0]
         adr = m.tendon_adr[ten]
@@ -207,14 +214,15 @@ def _write_cylinders(rec, rr, res: Result, rows: np.ndarray, times, root: str) -
         rod_pin = res.site_pos[rows, site_index[names[1]]]
         length = np.linalg.norm(rod_pin - base, axis=1, keepdims=True)
         u = (rod_pin - base) / np.maximum(length, 1e-9)
-        # Lmin: the retracted pin-to-pin length, which the plugin requires of every cylinder
-        barrel_len = np.minimum(length, 0.92 * c.param(elem, "Lmin"))
+        # offset: the retracted pin-to-pin length Lmin, which the plugin requires of a cylinder
+        barrel_len = np.minimum(length, 0.92 * info.offset)
+        area_a, area_b = info.dFdp[0], -info.dFdp[1]
         ent = f"{root}/scene/cylinders/{_safe(name)}"
         for part, start, axis, span, radius, color in (
-                ("barrel", base, u, barrel_len, c.param(elem, "bore") / 2 + 0.02,
+                ("barrel", base, u, barrel_len, np.sqrt(area_a / np.pi) + 0.02,
                  [200, 200, 205]),
-                ("rod", rod_pin, -u, length - 0.3 * barrel_len, c.param(elem, "rod") / 2,
-                 [235, 235, 240])):
+                ("rod", rod_pin, -u, length - 0.3 * barrel_len,
+                 np.sqrt((area_a - area_b) / np.pi), [235, 235, 240])):
             rec.send_columns(f"{ent}/{part}", indexes=[times], columns=rr.Capsules3D.columns(
                 lengths=np.ascontiguousarray(span[:, 0]), translations=np.ascontiguousarray(start),
                 quaternions=_xyzw(_z_to(axis))))
