@@ -10,8 +10,11 @@ import math
 from dataclasses import dataclass
 
 from ._lib import load
+from .circuit import ParamKind
 
-KINDS = {0: "number", 1: "table", 2: "port", 3: "sensed node", 4: "element"}
+#: the label of each parameter kind, as the reference shows it (``Param.kind``)
+KINDS = {ParamKind.NUM: "number", ParamKind.TABLE: "table", ParamKind.PORT: "port",
+         ParamKind.SENSE: "sensed node", ParamKind.ELEM: "element"}
 
 
 @dataclass(frozen=True)
@@ -21,7 +24,7 @@ class Param:
     name: str
     unit: str
     doc: str
-    kind: str
+    kind: str        # its kind's label (KINDS): "number", "table", "port", ...
     required: bool
     default: float
     lo: float
@@ -50,8 +53,8 @@ def element_types() -> list[ElementType]:
         for k in range(lib.exh_type_nparam(t)):
             lib.exh_param_info(t, k, name, unit, doc, kind, req, d, lo, hi)
             params.append(Param(ffi.string(name[0]).decode(), ffi.string(unit[0]).decode(),
-                                ffi.string(doc[0]).decode(), KINDS[kind[0]], bool(req[0]),
-                                d[0], lo[0], hi[0]))
+                                ffi.string(doc[0]).decode(), KINDS[ParamKind(kind[0])],
+                                bool(req[0]), d[0], lo[0], hi[0]))
         sigs = []
         for k in range(lib.exh_type_nsignal(t)):
             lib.exh_type_signal(t, k, name, unit, doc)
