@@ -210,22 +210,13 @@ def equilibrate(model: mujoco.MjModel, data: mujoco.MjData, instance: int | None
         f = float(forces[k])
         names[elem] = f
         info = c.actuator_info(elem)
-        # The arithmetic below reproduces the shipped results bit for bit (tests/test_golden.py):
-        # the generic form from info.dFdp = (gA, gB) is equal in exact arithmetic but rounds
-        # differently (the engine's area is (pi/4 bore) bore, this one pi/4 bore^2), so it
-        # stays type-specific until the golden hashes may change.
-        if c.element_type(elem) == "cylinder":
-            bore, rod = c.param(elem, "bore"), c.param(elem, "rod")
-            aa = np.pi / 4 * bore**2
-            ab = aa - np.pi / 4 * rod**2
-            if f >= p_low * (aa - ab):
-                pa, pb = (f + p_low * ab) / aa, p_low
-            else:
-                pa, pb = p_low, (p_low * aa - f) / ab
+        # the force gA pA + gB pB = f with the lower chamber at p_low, (gA, gB) the output
+        # per chamber pressure the engine uses (cylinder: AA, -AB m^2; motor: +-gear D/(2 pi))
+        ga, gb = info.dFdp
+        if f >= p_low * (ga + gb):
+            pa, pb = (f - p_low * gb) / ga, p_low
         else:
-            d, gear = c.param(elem, "D"), c.param(elem, "gear")
-            dp = 2 * np.pi * f / (d * gear)
-            pa, pb = (p_low + dp, p_low) if dp >= 0 else (p_low, p_low - dp)
+            pa, pb = p_low, (f - p_low * ga) / gb
         for node, p in zip(info.ports, (pa, pb)):
             for n in c.joined_by_orifices(node):
                 c.set_pressure(n, p)
