@@ -227,6 +227,33 @@ def test_notes_patterns():
         assert ("C", "stroke") not in got and ("T", "p") not in got
 
 
+# ---- source notes: the comment that ends a statement's line (docs/netlist.md) -----------------
+NOTE_NETLIST = """excahyd 1 ;
+tank T p=0 ;
+# A comment line of its own is no note [S] ;
+pump H1 in=T out=P D=8e-6 speed=157.08 etav=0.92 prated=16e6 # D: [S] vendor sheet | speed: [E] a 4-pole motor, 12 L/min [D] | etav , prated: [E] section 1: 0.90-0.94 ;
+relief KP1 in=P out=T pcrack=14e6 pfull=16e6 amax=1e-6 Cd=0.7 # [E] common guesses, section 3: 1-3 MPa | Cd: [S] handbook | smooth: [E] a sharp valve ;
+relief KP2 in=P out=T pcrack=14e6 pfull=16e6 amax=1e-6 Cd=0.7 ;
+node P V=1.4e-4 #V: pump line, from the hose size| ;
+cylinder C A=P B=T bore=0.05 rod=0.028 stroke=0.5 x0=0.25 # [S] catalogue | x0: [E] mid-stroke | [D] areas from bore and rod ;
+"""
+
+
+def test_note_format():
+    for text in (NOTE_NETLIST, NOTE_NETLIST.replace("\n", " ")):  # as in an XML attribute
+        c = excahyd.Circuit(text)
+        assert c.param_notes("H1") == {"D": "[S] vendor sheet",
+                                       "speed": "[E] a 4-pole motor, 12 L/min [D]",
+                                       "etav": "[E] section 1: 0.90-0.94",
+                                       "prated": "[E] section 1: 0.90-0.94"}
+        assert c.param_notes("KP1") == {"": "[E] common guesses, section 3: 1-3 MPa",
+                                        "Cd": "[S] handbook", "smooth": "[E] a sharp valve"}
+        assert c.param_notes("KP2") == {} and c.param_notes("T") == {}
+        assert c.param_notes("P") == {"V": "pump line, from the hose size"}
+        assert c.param_notes("C") == {"": "[S] catalogue | [D] areas from bore and rod",
+                                      "x0": "[E] mid-stroke"}
+
+
 # ---- excahyd view -----------------------------------------------------------------------------
 def _no_screen(monkeypatch):
     monkeypatch.setattr(sys, "platform", "linux")

@@ -230,6 +230,29 @@ class Circuit:
         return self._ffi.string(self._lib.exh_element_note(self._m, self._element(element))
                                 ).decode()
 
+    def param_notes(self, element: str) -> dict[str, str]:
+        """The statement's source note split into its parts (docs/netlist.md, Source notes):
+        parameter name -> its note, and ``""`` -> the note on the whole statement. Parts are
+        separated by ``|``; a part ``key[,key...]: text`` is the note of those parameters, any
+        other part is on the whole statement (several such parts are joined by `` | ``). Notes
+        are trimmed and keep their mark: ``# pfull: [S] data sheet | pcrack, amax: [E] guess``
+        gives ``{"pfull": "[S] data sheet", "pcrack": "[E] guess", "amax": "[E] guess"}``. A
+        key named twice keeps its first note; empty parts are dropped."""
+        out: dict[str, str] = {}
+        whole: list[str] = []
+        for part in self.note(element).split("|"):
+            keys, colon, text = part.partition(":")
+            names = [k.strip() for k in keys.split(",")]
+            if colon and all(k.isascii() and k.isidentifier() for k in names):
+                for k in names:
+                    if text.strip():
+                        out.setdefault(k, text.strip())
+            elif part.strip():
+                whole.append(part.strip())
+        if whole:
+            out[""] = " | ".join(whole)
+        return out
+
     def line(self, element: str) -> int:
         """Line of the element's statement in the netlist text (1-based)."""
         return int(self._lib.exh_element_line(self._m, self._element(element)))
