@@ -184,49 +184,6 @@ def test_errors(tmp_path):
         info.describe(str(tmp_path))
 
 
-# ---- notes from the comments ------------------------------------------------------------------
-NOTES_NETLIST = """excahyd 1 ;
-tank T ;
-# ---- pump ---- ;
-#   D=8e-6 m^3/rev [S] vendor sheet ;
-#   speed=157.08 rad/s [E] a 4-pole motor ;
-#       -> 12 L/min [D] ;
-#   etav=0.92 at prated [E] section 1 ;
-pump H1 in=T out=P D=8e-6 speed=157.08 etav=0.92 prated=16e6 ;
-;
-# Common [E] guesses: pcrack=14e6 Pa, amax=1e-6 m^2. Cd=0.7 [S] handbook. ;
-# Not these: KP9.pfull=16e6 [S] elsewhere, pfull=17e6 [D] another value. ;
-relief KP1 in=P out=T pcrack=14e6 pfull=16e6 amax=1e-6 Cd=0.7 ;
-relief KP2 in=P out=T pcrack=14e6 pfull=16e6 amax=1e-6 Cd=0.7 ;
-;
-# Hoses [E]. ;
-#   P: pump line, 1.4e-4 m^3 [D] from the hose size ;
-node P V=1.4e-4 ;
-# Bore/rod [S] catalogue. x0 mid-stroke [E]. ;
-cylinder C A=P B=T bore=0.05 rod=0.028 stroke=0.5 x0=0.25 ;
-"""
-
-
-def test_notes_patterns():
-    c = excahyd.Circuit(NOTES_NETLIST)
-    for raw in (NOTES_NETLIST, NOTES_NETLIST.replace("\n", " ")):  # as in an XML attribute
-        notes = info.parameter_notes(c, raw)
-        got = {k: v.render() for k, v in notes.items()}
-        assert got[("H1", "D")] == "[S] vendor sheet"
-        assert got[("H1", "speed")].startswith("[E] a 4-pole motor")
-        assert "12 L/min" in got[("H1", "speed")]
-        assert got[("H1", "etav")] == got[("H1", "prated")] == "[E] section 1"
-        for e in ("KP1", "KP2"):
-            assert got[(e, "pcrack")].startswith("[E] Common")
-            assert got[(e, "amax")].startswith("[E] Common")
-            assert got[(e, "Cd")] == "[S] handbook"
-            assert (e, "pfull") not in got  # another element's, and another value
-        assert got[("P", "V")] == "[D] pump line, 1.4e-4 m^3 - from the hose size"
-        assert got[("C", "bore")] == got[("C", "rod")] == "[S] catalogue"
-        assert got[("C", "x0")] == "[E] mid-stroke"
-        assert ("C", "stroke") not in got and ("T", "p") not in got
-
-
 # ---- source notes: the comment that ends a statement's line (docs/netlist.md) -----------------
 NOTE_NETLIST = """excahyd 1 ;
 tank T p=0 ;
@@ -252,6 +209,44 @@ def test_note_format():
         assert c.param_notes("P") == {"V": "pump line, from the hose size"}
         assert c.param_notes("C") == {"": "[S] catalogue | [D] areas from bore and rod",
                                       "x0": "[E] mid-stroke"}
+        # the source column of excahyd info: the parameter's note, else the whole note for
+        # what the statement gives, else netlist or default
+        got = {e: info.sources(c, e) for e in ("H1", "KP1", "KP2", "P", "C", "T")}
+        assert got["H1"] == {"in": "netlist", "out": "netlist", "D": "[S] vendor sheet",
+                             "speed": "[E] a 4-pole motor, 12 L/min [D]",
+                             "etav": "[E] section 1: 0.90-0.94",
+                             "prated": "[E] section 1: 0.90-0.94"}
+        whole = "[E] common guesses, section 3: 1-3 MPa"
+        kp1 = got["KP1"]
+        assert (kp1["pcrack"], kp1["pfull"], kp1["amax"]) == (whole, whole, whole)
+        assert (kp1["Cd"], kp1["smooth"]) == ("[S] handbook", "[E] a sharp valve")
+        assert kp1["leak"] == kp1["dynamic"] == "default"  # a whole note is for what is given
+        assert got["KP2"]["pfull"] == got["KP2"]["Cd"] == "netlist"
+        assert got["KP2"]["leak"] == "default"
+        assert got["P"] == {"V": "pump line, from the hose size", "p0": "default",
+                            "Kwall": "default"}
+        assert got["C"]["bore"] == got["C"]["stroke"] == ("[S] catalogue | [D] areas from "
+                                                          "bore and rod")
+        assert got["C"]["x0"] == "[E] mid-stroke" and got["C"]["VdA"] == "default"
+        assert got["T"] == {"p": "netlist"}  # the comment line above H1 is nobody's note
+        assert info.sources(c, "solver")["rtol"] == "default"  # no solver statement
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_notes_name_parameters(name):
+    """Every key in a shipped netlist's source notes is a parameter of its element, and every
+    number or table the netlist gives has a source note, marked but for initial pressures."""
+    c = circuit(excahyd.load_model(name))
+    types = {t.name: t for t in element_types()}
+    unsourced = []
+    for e in c.element_names:
+        params = {p.name: p for p in types[c.element_type(e)].params}
+        assert set(c.param_notes(e)) - {""} <= set(params), (e, c.note(e))
+        for k, src in info.sources(c, e).items():
+            if k in c.given(e) and params[k].kind in ("number", "table") and \
+                    not re.match(r"\[[SDE]", src) and not (k == "p0" and src != "netlist"):
+                unsourced.append(f"{e}.{k}: {src}")
+    assert not unsourced
 
 
 # ---- excahyd view -----------------------------------------------------------------------------
