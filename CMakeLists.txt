@@ -47,8 +47,10 @@ if(EXCAHYD_EXTRA_TYPES)
   list(TRANSFORM EXCAHYD_EXTRA_TYPES PREPEND "X(")
   list(TRANSFORM EXCAHYD_EXTRA_TYPES APPEND ")")
   list(JOIN EXCAHYD_EXTRA_TYPES " " EXH_EXTRA_LIST)
+  # a function-like macro: COMPILE_DEFINITIONS drops those (CMake does not support them
+  # there), so it goes in as a compile option, one argument
   set_source_files_properties(csrc/elements/registry.c PROPERTIES
-    COMPILE_DEFINITIONS "EXH_EXTRA_TYPES(X)=${EXH_EXTRA_LIST}")
+    COMPILE_OPTIONS "-DEXH_EXTRA_TYPES(X)=${EXH_EXTRA_LIST}")
 endif()
 target_include_directories(excahyd PRIVATE csrc)
 target_compile_options(excahyd PRIVATE -O3 -fno-math-errno -Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers -fvisibility=hidden)
