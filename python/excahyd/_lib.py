@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib.util
+import os
 import re
 from collections.abc import Iterator
 from functools import lru_cache
@@ -29,7 +30,19 @@ def _find(relative: str, module: str | None = None) -> Path:
 
 
 def plugin_library() -> str:
-    """Path of the shared library (circuit engine and MuJoCo plugin) for other hosts."""
+    """Path of the shared library (circuit engine and MuJoCo plugin) for other hosts.
+
+    The environment variable ``EXCAHYD_LIBRARY`` (a path to a libexcahyd.so) replaces the
+    installed library: an alternative build of the same sources, e.g. with extra element
+    types (CMake's EXCAHYD_EXTRA_FAMILIES). It is read when the library is first loaded, so
+    set it before ``import excahyd`` (or ``import mujoco``, which loads it through the plugin
+    entry point); the header stays the installed exh.h, and the build must have the same API
+    version and MuJoCo version (checked at load)."""
+    alt = os.environ.get("EXCAHYD_LIBRARY")
+    if alt:
+        if not Path(alt).is_file():
+            raise ImportError(f"excahyd: EXCAHYD_LIBRARY={alt}: no such file")
+        return str(Path(alt).resolve())
     return str(_find("libexcahyd.so", "excahyd.libexcahyd"))
 
 
