@@ -26,12 +26,11 @@ import math
 import os
 from pathlib import Path
 
+import excahyd
 import mujoco
 import mujoco.rollout
 import numpy as np
 import pytest
-
-import excahyd
 
 GOLDEN = Path(__file__).parent / "data" / "golden_hashes.json"
 UPDATE = bool(os.environ.get("EXCAHYD_GOLDEN_UPDATE"))
