@@ -57,19 +57,14 @@ def throttle_lib(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return lib
 
 
-REFUSED = 17  # the child's exit status when the Python side refuses the run (pytest's own: 0-5)
-
-
-def _checks(lib: Path, name: str, refusal: bool = False) -> subprocess.CompletedProcess:
-    """Run check `name` of throttle_checks.py in a child pytest on the library `lib`; with
-    `refusal`, it may also exit with REFUSED."""
+def _checks(lib: Path, name: str) -> subprocess.CompletedProcess:
+    """Run check `name` of throttle_checks.py in a child pytest on the library `lib`."""
     path = [str(HERE), *filter(None, [os.environ.get("PYTHONPATH")])]  # for `import helpers`
     env = dict(os.environ, EXCAHYD_LIBRARY=str(lib), PYTHONPATH=os.pathsep.join(path))
     r = subprocess.run([sys.executable, "-m", "pytest", "-q", "--tb=short", "-p",
                         "no:cacheprovider", f"{CHECKS}::{name}"], env=env, capture_output=True,
                        text=True, timeout=300, check=False, cwd=HERE.parent)
-    ok = (0, REFUSED) if refusal else (0,)
-    assert r.returncode in ok, f"{name} failed on the throttle build:\n{r.stdout}{r.stderr}"
+    assert r.returncode == 0, f"{name} failed on the throttle build:\n{r.stdout}{r.stderr}"
     return r
 
 
@@ -95,12 +90,6 @@ def test_driven_from_mujoco_ctrl(throttle_lib: Path):
 
 def test_driven_from_a_scenario(throttle_lib: Path):
     """tests/data/throttle_rig.toml's [inputs.TH1] through excahyd.simulate.Simulation (what
-    `excahyd run` steps). The Python side must find the drivable elements by Role.SPOOL and
-    their actuator by the `drive` reference; while it looks for the type name "section"
-    (simulate.py's Simulation._controls, machine.py's section_drives) the run is refused
-    before it starts, and this test is an expected failure that names the refusal."""
-    r = _checks(throttle_lib, "test_scenario_drives_it", refusal=True)
-    if r.returncode == REFUSED:
-        said = [ln.split("REFUSED: ", 1)[1].rstrip(" !") for ln in r.stdout.splitlines()
-                if "REFUSED: " in ln]
-        pytest.xfail(f"the run looks for valve sections by type name: {said[0]}")
+    `excahyd run` steps): the Python side finds the drivable elements by Role.SPOOL and their
+    actuator by the `drive` reference."""
+    _checks(throttle_lib, "test_scenario_drives_it")

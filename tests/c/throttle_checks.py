@@ -254,17 +254,12 @@ def test_mujoco_ctrl_drives_it():
 
 def test_scenario_drives_it():
     """tests/data/throttle_rig.toml through excahyd.simulate.Simulation, as `excahyd run`."""
-    from excahyd.scenario import ScenarioError, load_scenario
+    from excahyd.scenario import load_scenario
     from excahyd.simulate import Simulation
 
-    try:
-        sim = Simulation(load_scenario(SCENARIO))
-    except ScenarioError as e:
-        if "no valve section 'TH1'" in str(e) or "names no actuator with drive=" in str(e):
-            # a lookup by type name: tests/test_new_type.py reports it (REFUSED = 17)
-            pytest.exit(f"REFUSED: {e}", returncode=17)
-        raise
-    r = sim.run()
+    # the scenario finds the drivable elements by Role.SPOOL and their actuator by the
+    # `drive` reference, not by a type name
+    r = Simulation(load_scenario(SCENARIO)).run()
     h = r.model.opt.timestep
 
     def at(name: str, t: float) -> float:
