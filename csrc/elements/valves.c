@@ -93,6 +93,12 @@ const exh_type exh_type_check = {
 
 /* ======================================================================== */
 /* relief valve                                                               */
+/* a relief characteristic's full-flow pressure (parameter kf) above its cracking pressure (kc) */
+static int check_relief_range(const exh_elem* e, int kc, int kf, char* err, int n) {
+  if (e->par[kf] > e->par[kc]) return 0;
+  return exh_elem_error(e, "pfull", err, n, "full-flow pressure %g Pa must exceed the cracking "
+                        "pressure %g Pa", e->par[kf], e->par[kc]);
+}
 #define RELIEF_PARAMS(X)                                                                     \
   X(RV_IN, PORT("in", "protected line"))                                                     \
   X(RV_OUT, PORT("out", "tank side"))                                                        \
@@ -128,9 +134,7 @@ EXH_PARAMS(RV, RELIEF_PARAMS);
   X(RV_S_E, SIG("E", "J", "energy dissipated", EXH_SIG_LOSS))
 EXH_SIGNALS(RV, RELIEF_SIGNALS);
 static int relief_setup(exh_build* b, exh_elem* e, char* err, int n) {
-  if (!(e->par[RV_PFULL] > e->par[RV_PCRACK]))
-    return exh_elem_error(e, "pfull", err, n, "full-flow pressure %g Pa must exceed the "
-                          "cracking pressure %g Pa", e->par[RV_PFULL], e->par[RV_PCRACK]);
+  if (check_relief_range(e, RV_PCRACK, RV_PFULL, err, n) != 0) return -1;
   int dyn = e->par[RV_DYN] > 0.5;
   e->aux[0] = 1.0 / (e->par[RV_PFULL] - e->par[RV_PCRACK]);
   exh_claim(b, e, dyn ? 2 : 0, 1);
@@ -243,9 +247,7 @@ EXH_PARAMS(OV, OVERLOAD_PARAMS);
   X(OV_S_E, SIG("E", "J", "energy dissipated", EXH_SIG_LOSS))
 EXH_SIGNALS(OV, OVERLOAD_SIGNALS);
 static int overload_setup(exh_build* b, exh_elem* e, char* err, int n) {
-  if (!(e->par[OV_PFULL] > e->par[OV_PCRACK]))
-    return exh_elem_error(e, "pfull", err, n, "full-flow pressure %g Pa must exceed the "
-                          "cracking pressure %g Pa", e->par[OV_PFULL], e->par[OV_PCRACK]);
+  if (check_relief_range(e, OV_PCRACK, OV_PFULL, err, n) != 0) return -1;
   e->aux[0] = 1.0 / (e->par[OV_PFULL] - e->par[OV_PCRACK]);
   e->aux[1] = 1.0 / e->par[OV_MPR];
   exh_claim(b, e, 0, 1);
