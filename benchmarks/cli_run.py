@@ -1,5 +1,5 @@
 """The default scenario end to end, as a user runs it: `excahyd run` in an empty folder,
-from process start to the recording written (issue 4's measurement; target under 5 s).
+from process start to the recording written (target under 5 s).
 
 Each run is a fresh process (`excahyd run -o OUT`), timed from outside; the command itself
 prints its setup, stepping and recording times and how long importing rerun took; start-up

@@ -1,4 +1,4 @@
-"""Speed of whole machines (MuJoCo + the hydraulics plugin), issue 3's measurements.
+"""Speed of whole machines (MuJoCo + the hydraulics plugin): real-time factor and accuracy.
 
 For each model (shipped name or MJCF path), driven by a motion cycle (every plugin actuator
 with a spool gets a slow sinusoidal command with its own phase and period, 20 s):

@@ -12,7 +12,7 @@ Newton iterations per step and the real-time factor at 1 kHz (1 ms / median step
     python benchmarks/step_cost.py --engine-src csrc      # a source tree, not installed
     python benchmarks/step_cost.py --profile              # + callgrind function profile
 
-Targets (issue 2): rig_cylinder <= 1 us, excavator20t <= 5 us per step (median and p99).
+Targets: rig_cylinder <= 1 us, excavator20t <= 5 us per step (median and p99).
 """
 
 from __future__ import annotations

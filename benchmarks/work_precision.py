@@ -1,4 +1,6 @@
-"""Work-precision study on a source-chamber-orifice circuit (seed 2, Fig. 5).
+"""Work-precision study on a source-chamber-orifice circuit, as in Fig. 5 of the paper "A
+simulation environment for excavator dynamics" (an MSC.ADAMS and Simulink co-simulation of an
+excavator; "the co-simulation paper" below).
 
 Circuit: a fixed pump (etav = 1, flow Qp) fills a small chamber (node V, volume V0) that
 drains to tank through a variable orifice whose spool opens with a first-order lag:
@@ -17,7 +19,7 @@ The equations (docs/netlist.md: pump, node, varorifice, orifice), states y = (p,
     Q = Qt u (5 - u^2)/4, u = p/pt               below, Qt = Cd A sqrt(2 pt/rho), Dh = sqrt(4A/pi)
 
 Its fast eigenvalue is -E/V0 dQ/dp = -1.5e5 1/s at 5 MPa (h |lambda| = 150 at h = 1 ms) against
-the slow time scale tau = 20 ms of the forcing: stiff, like seed 2's case.
+the slow time scale tau = 20 ms of the forcing: stiff, like the co-simulation paper's case.
 
 Compared on the same equations, error = max over t = 10, 20, ..., 100 ms of |p - p_ref|/p_ref:
 - this engine (its integrator, docs/numerics.md, at fixed steps h = 1e-2 ... 1e-5 s and the
@@ -391,7 +393,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def plot(runs: dict[str, list[Run]], png: str) -> None:
-    """Error against steps, f-evals, wall time, and steps against rtol (as seed 2 Fig. 5)."""
+    """Error against steps, f-evals, wall time, and steps against rtol (as the co-simulation
+    paper's Fig. 5)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -430,7 +433,8 @@ def plot(runs: dict[str, list[Run]], png: str) -> None:
                  ylabel="max relative error of p", title="error against function evaluations")
     ax[1, 0].set(xlabel="wall time, s (one core)", ylabel="max relative error of p",
                  title="error against wall time")
-    ax[1, 1].set(xlabel="rtol", ylabel="steps", title="steps against tolerance (seed 2, Fig. 5)")
+    ax[1, 1].set(xlabel="rtol", ylabel="steps",
+                 title="steps against tolerance (as the co-simulation paper's Fig. 5)")
     ax[1, 1].invert_xaxis()
     for a in ax.flat:
         a.grid(True, which="both", alpha=0.3)

@@ -1,6 +1,7 @@
 <!--
-  borex2201: the Borex 2201 tractor backhoe of seed 1 ("Modeling a fluid power drive of the
-  excavator equipment"), its working equipment driven by the excahyd circuit
+  borex2201: the Borex 2201 tractor backhoe of the paper "Modeling a fluid power drive of the
+  excavator equipment" (a MATLAB SimHydraulics and SimMechanics model of the machine, "the
+  SimHydraulics excavator paper" below), its working equipment driven by the excahyd circuit
   python/excahyd/circuits/borex2201.net (gear pump H1, valve block P1-P3, KP1 16.5 MPa,
   KP2/KP3, DP1 + KO1), which mjcf/build_models.py pastes into the plugin instance below.
 
@@ -9,12 +10,13 @@
   two pin sites and a plugin actuator named like the netlist's cylinder element.
 
   Choices, each a simplification of the real machine:
-  - Fixed base. Seed 1 models only the working equipment, so the tractor is welded to the
-    world (no free joint, no wheels on the ground, no outrigger contact). A user who needs
-    the tractor to tip can give it a free joint and ground contacts.
-  - No swing. Seed 1 has no swing drive (three sections P1-P3: boom, stick, bucket), so the
-    slewing column is a fixed body. A swing hinge (axis z through the column's pivot at
-    x = 0) and a fourth valve section would add it.
+  - Fixed base. The SimHydraulics excavator paper models only the working equipment, so the
+    tractor is welded to the world (no free joint, no wheels on the ground, no outrigger
+    contact). A user who needs the tractor to tip can give it a free joint and ground
+    contacts.
+  - No swing. The paper's machine has no swing drive (three sections P1-P3: boom, stick,
+    bucket), so the slewing column is a fixed body. A swing hinge (axis z through the
+    column's pivot at x = 0) and a fourth valve section would add it.
   - Bucket C3 acts directly on a lug of the bucket (no four-bar linkage), so each cylinder is
     one two-site tendon and there is no closed loop. A direct cylinder gives 113 degrees of
     bucket rotation (a linkage gives 150-180): enough to dig, carry and dump.
@@ -59,21 +61,21 @@
   rod area pushing into a stop, a cylinder overruns its stop by under 1 mm.
   No joint has damping, friction loss or armature: the losses are in the cylinder model.
 
-  Geometry [E] unless marked. No spec sheet of the Borex 2201 is public
-  (reference/parameters.md section 1): pins are placed for boom 2.9 m and stick 1.9 m
-  (parameters.md: 2.5-3.0 and 1.5-2.0 m [E]), a 0.25 m^3 bucket (EO-2621 analogue [S]) with a
-  tip radius of 0.85 m [E], and the boom foot pin 1.2 m above the ground [E]. The result
+  Geometry [E] unless marked. No spec sheet of the Borex 2201 is public: pins are placed for
+  boom 2.9 m and stick 1.9 m (typical of such backhoes: 2.5-3.0 and 1.5-2.0 m [E]), a
+  0.25 m^3 bucket (the EO-2621 of the same plant, its closest analogue [S]) with a tip
+  radius of 0.85 m [E], and the boom foot pin 1.2 m above the ground [E]. The result
   (computed from the pin positions, docs/models.md): max digging depth 3.80 m (EO-2621:
   3.4-4.25 m [S]), max reach at ground level 5.67 m from the slewing axis, max cutting height
   3.93 m, max bucket-pin height 3.44 m.
   Masses [D from S and E]: the Kobelco SK200-8 front (boom 1670 kg, arm 1044 kg, 0.8 m^3
-  bucket 640 kg [S] parameters.md section 2) scaled by the operating-mass ratio EO-2621 6100 kg
+  bucket 640 kg [S], Kobelco SK200-8 data) scaled by the operating-mass ratio EO-2621 6100 kg
   [S] / 20 t class [E] = 0.305: boom 510 kg, stick 320 kg, bucket 195 kg. Column 300 kg [E].
   Tractor 6100 - 510 - 320 - 195 - 300 = 4775 kg [D] (fixed, its mass does not act).
   Inertias [D]: each link as a uniform solid box of the stated size, I = m (a^2 + b^2) / 12
   about each principal axis, centred at the stated centre of mass [E].
 
-  Source marks as in reference/parameters.md: [S] sourced, [D] derived, [E] estimate.
+  Source marks: [S] sourced, [D] derived, [E] estimate.
   Units SI (m, kg, s, N, rad).
 -->
 <mujoco model="borex2201">
@@ -128,8 +130,9 @@
     <!-- The ground: the only thing the front touches (bucket, stick and boom collide with it). -->
     <geom name="ground" type="plane" size="20 20 0.1" material="ground"/>
 
-    <!-- The tractor base (MTZ-80/82 class [S] parameters.md section 1), welded to the world:
-         seed 1 models only the working equipment. Shapes are visual only [E]: rear wheels
+    <!-- The tractor base (MTZ-80/82 class [S]: the base whose standard pump is the NSh-32,
+         bzp.by, traktoramira.ru), welded to the world: the SimHydraulics excavator paper
+         models only the working equipment. Shapes are visual only [E]: rear wheels
          r = 0.78 m (15.5R38 tyre), front wheels r = 0.5 m, wheelbase 2.35 m, the rear axle
          1.1 m ahead of the slewing axis. It has no collision geoms: nothing but its own front
          could reach it, and self-collisions are not modelled. -->
@@ -168,7 +171,7 @@
       <geom name="pad_right" class="visual" type="box" size="0.2 0.15 0.03" pos="-0.35 -1.3 0.03"
         material="steel"/>
 
-      <!-- Slewing column with its mast, fixed (no swing drive in seed 1). Its frame is the
+      <!-- Slewing column with its mast, fixed (no swing drive in the SimHydraulics excavator paper). Its frame is the
            tractor's: origin on the ground under the slewing axis (x = 0). -->
       <body name="column">
         <!-- 300 kg [E]; box 0.5 x 0.5 x 1.5 m centred at (0, 0, 1.2):

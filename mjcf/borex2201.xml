@@ -2,8 +2,9 @@
      python/excahyd/circuits/borex2201.net: do not edit; edit those and run
      `python mjcf/build_models.py borex2201`. -->
 <!--
-  borex2201: the Borex 2201 tractor backhoe of seed 1 ("Modeling a fluid power drive of the
-  excavator equipment"), its working equipment driven by the excahyd circuit
+  borex2201: the Borex 2201 tractor backhoe of the paper "Modeling a fluid power drive of the
+  excavator equipment" (a MATLAB SimHydraulics and SimMechanics model of the machine, "the
+  SimHydraulics excavator paper" below), its working equipment driven by the excahyd circuit
   python/excahyd/circuits/borex2201.net (gear pump H1, valve block P1-P3, KP1 16.5 MPa,
   KP2/KP3, DP1 + KO1), which mjcf/build_models.py pastes into the plugin instance below.
 
@@ -12,12 +13,13 @@
   two pin sites and a plugin actuator named like the netlist's cylinder element.
 
   Choices, each a simplification of the real machine:
-  - Fixed base. Seed 1 models only the working equipment, so the tractor is welded to the
-    world (no free joint, no wheels on the ground, no outrigger contact). A user who needs
-    the tractor to tip can give it a free joint and ground contacts.
-  - No swing. Seed 1 has no swing drive (three sections P1-P3: boom, stick, bucket), so the
-    slewing column is a fixed body. A swing hinge (axis z through the column's pivot at
-    x = 0) and a fourth valve section would add it.
+  - Fixed base. The SimHydraulics excavator paper models only the working equipment, so the
+    tractor is welded to the world (no free joint, no wheels on the ground, no outrigger
+    contact). A user who needs the tractor to tip can give it a free joint and ground
+    contacts.
+  - No swing. The paper's machine has no swing drive (three sections P1-P3: boom, stick,
+    bucket), so the slewing column is a fixed body. A swing hinge (axis z through the
+    column's pivot at x = 0) and a fourth valve section would add it.
   - Bucket C3 acts directly on a lug of the bucket (no four-bar linkage), so each cylinder is
     one two-site tendon and there is no closed loop. A direct cylinder gives 113 degrees of
     bucket rotation (a linkage gives 150-180): enough to dig, carry and dump.
@@ -62,21 +64,21 @@
   rod area pushing into a stop, a cylinder overruns its stop by under 1 mm.
   No joint has damping, friction loss or armature: the losses are in the cylinder model.
 
-  Geometry [E] unless marked. No spec sheet of the Borex 2201 is public
-  (reference/parameters.md section 1): pins are placed for boom 2.9 m and stick 1.9 m
-  (parameters.md: 2.5-3.0 and 1.5-2.0 m [E]), a 0.25 m^3 bucket (EO-2621 analogue [S]) with a
-  tip radius of 0.85 m [E], and the boom foot pin 1.2 m above the ground [E]. The result
+  Geometry [E] unless marked. No spec sheet of the Borex 2201 is public: pins are placed for
+  boom 2.9 m and stick 1.9 m (typical of such backhoes: 2.5-3.0 and 1.5-2.0 m [E]), a
+  0.25 m^3 bucket (the EO-2621 of the same plant, its closest analogue [S]) with a tip
+  radius of 0.85 m [E], and the boom foot pin 1.2 m above the ground [E]. The result
   (computed from the pin positions, docs/models.md): max digging depth 3.80 m (EO-2621:
   3.4-4.25 m [S]), max reach at ground level 5.67 m from the slewing axis, max cutting height
   3.93 m, max bucket-pin height 3.44 m.
   Masses [D from S and E]: the Kobelco SK200-8 front (boom 1670 kg, arm 1044 kg, 0.8 m^3
-  bucket 640 kg [S] parameters.md section 2) scaled by the operating-mass ratio EO-2621 6100 kg
+  bucket 640 kg [S], Kobelco SK200-8 data) scaled by the operating-mass ratio EO-2621 6100 kg
   [S] / 20 t class [E] = 0.305: boom 510 kg, stick 320 kg, bucket 195 kg. Column 300 kg [E].
   Tractor 6100 - 510 - 320 - 195 - 300 = 4775 kg [D] (fixed, its mass does not act).
   Inertias [D]: each link as a uniform solid box of the stated size, I = m (a^2 + b^2) / 12
   about each principal axis, centred at the stated centre of mass [E].
 
-  Source marks as in reference/parameters.md: [S] sourced, [D] derived, [E] estimate.
+  Source marks: [S] sourced, [D] derived, [E] estimate.
   Units SI (m, kg, s, N, rad).
 -->
 <mujoco model="borex2201">
@@ -92,15 +94,17 @@
              mjcf/build_models.py. Edit the .net file and the .src.xml, then regenerate. -->
         <config key="netlist" value="excahyd 1 ;
 # ==================================================================================== ;
-# borex2201: working-equipment circuit of the Borex 2201 tractor backhoe (seed 1, ;
-# &quot;Modeling a fluid power drive of the excavator equipment&quot;, Figs. 1-2). ;
+# borex2201: working-equipment circuit of the Borex 2201 tractor backhoe, as in the paper ;
+# &quot;Modeling a fluid power drive of the excavator equipment&quot; (a MATLAB SimHydraulics and ;
+# SimMechanics model of the machine, Figs. 1-2: &quot;the SimHydraulics excavator paper&quot; below). ;
 # ;
-# What seed 1 states [S, seed 1]: open circuit, one gear pump H1, a valve block P1-P3 ;
+# What the paper states [S]: open circuit, one gear pump H1, a valve block P1-P3 ;
 # of three 3-position 6-way spools with pump unloading in neutral, cylinders C1 boom, ;
 # C2 stick, C3 bucket, safety valve KP1 at 16.5 MPa at the valve inlet, pressure ;
 # (overload) valves KP2, KP3 on the head ends of C1 and C2, throttle DP1 with check ;
 # valve KO1 on the rod end of C1 for smooth boom lowering. No spec sheet is public: ;
-# every other number is marked [D] or [E] (reference/parameters.md section 1). ;
+# every other number is marked [D] or [E]: sourced figures of the same machine family (NSh ;
+# gear pumps, the MTZ-80/82 tractor base), else values typical of such backhoes. ;
 # ;
 #   T - H1 - P --+-- KP1 - T ;
 #                +-- P1 (C1 boom)   bypass C=P   D=BP1 ;
@@ -118,7 +122,7 @@
 # DP1/KO1 direction, and what it requires of the mechanical model. A throttle can ;
 # smooth the lowering of an overrunning load only on the side the load pressurises, ;
 # metering the oil that leaves that chamber (meter-out). Metering the inflow of the ;
-# other chamber does not hold back a falling boom: that chamber just cavitates. Seed 1 ;
+# other chamber does not hold back a falling boom: that chamber just cavitates. The paper ;
 # puts DP1 on the rod end of C1, so the front&apos;s weight loads the rod end: C1 works in ;
 # tension, mounted above the boom foot pin so that the weight pulls it out. Hence ;
 #   boom lowering = C1 extending (P1.cmd &gt; 0): oil leaves the rod end through DP1, ;
@@ -137,62 +141,63 @@
 # ==================================================================================== ;
 ;
 # ---- fluid ---------------------------------------------------------------------------- ;
-fluid rho=870 beta=1.6e9 alpha=0.005 n=1.4 nu=32e-6 Recrit=150 # rho: [E] section 3 | beta: [E] gas-free oil, section 3: 1.5-1.8 GPa | alpha: [S] entrained air, MathWorks &quot;Hydraulic Fluid&quot; default | n: [E] | nu: [E] VG 46 oil at about 50 degC, section 3: 28-32 cSt | Recrit: [S] MathWorks example parameters (section 3) ;
+fluid rho=870 beta=1.6e9 alpha=0.005 n=1.4 nu=32e-6 Recrit=150 # rho: [E] typical of mineral hydraulic oil | beta: [E] gas-free oil, typically 1.5-1.8 GPa | alpha: [S] entrained air, MathWorks &quot;Hydraulic Fluid&quot; default | n: [E] | nu: [E] VG 46 oil at about 50 degC, typically 28-32 cSt | Recrit: [S] MathWorks example parameters ;
 ;
 tank T p=0 # p: [E] gauge pressure, vented tank ;
 ;
 # ---- hoses and galleries (node volumes) ------------------------------------------------ ;
 # Hose volumes pi/4 d^2 L [D] for assumed sizes [E]. Kwall=3e9 Pa on the hoses [E], ;
 # the galleries and fittings inside the valve are rigid. All start at tank pressure. ;
-node P V=4.5e-4 Kwall=3e9 p0=0 # V: [E] pump to valve inlet, 3/4&quot; (19 mm) x 1.5 m = 4.25e-4 m^3, plus the inlet gallery 0.25e-4 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], section 3: 0.7-1.2 GPa | p0: all start at tank pressure ;
+node P V=4.5e-4 Kwall=3e9 p0=0 # V: [E] pump to valve inlet, 3/4&quot; (19 mm) x 1.5 m = 4.25e-4 m^3, plus the inlet gallery 0.25e-4 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], typically 0.7-1.2 GPa with hoses | p0: all start at tank pressure ;
 node BP1 V=2e-5 p0=0 # V: [E] bypass channel between sections inside the valve, rigid | p0: all start at tank pressure ;
 node BP2 V=2e-5 p0=0 # V: [E] bypass channel between sections inside the valve, rigid | p0: all start at tank pressure ;
-node A1 V=5.0e-4 Kwall=3e9 p0=0 # V: [D] boom line, 16 mm x 2.5 m [E] = 5.0e-4 m^3 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], section 3: 0.7-1.2 GPa | p0: all start at tank pressure ;
-node B1v V=5.0e-4 Kwall=3e9 p0=0 # V: [D] boom line, 16 mm x 2.5 m [E] = 5.0e-4 m^3 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], section 3: 0.7-1.2 GPa | p0: all start at tank pressure ;
+node A1 V=5.0e-4 Kwall=3e9 p0=0 # V: [D] boom line, 16 mm x 2.5 m [E] = 5.0e-4 m^3 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], typically 0.7-1.2 GPa with hoses | p0: all start at tank pressure ;
+node B1v V=5.0e-4 Kwall=3e9 p0=0 # V: [D] boom line, 16 mm x 2.5 m [E] = 5.0e-4 m^3 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], typically 0.7-1.2 GPa with hoses | p0: all start at tank pressure ;
 node B1 V=1e-5 p0=0 # V: [E] the fitting between DP1/KO1 and the C1 rod port (rigid) | p0: all start at tank pressure ;
-node A2 V=8.0e-4 Kwall=3e9 p0=0 # V: [D] stick line along the boom, 16 mm x 4.0 m [E] = 8.0e-4 m^3 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], section 3: 0.7-1.2 GPa | p0: all start at tank pressure ;
-node B2 V=8.0e-4 Kwall=3e9 p0=0 # V: [D] stick line along the boom, 16 mm x 4.0 m [E] = 8.0e-4 m^3 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], section 3: 0.7-1.2 GPa | p0: all start at tank pressure ;
-node A3 V=1.1e-3 Kwall=3e9 p0=0 # V: [D] bucket line along boom and stick, 16 mm x 5.5 m [E] = 1.1e-3 m^3 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], section 3: 0.7-1.2 GPa | p0: all start at tank pressure ;
-node B3 V=1.1e-3 Kwall=3e9 p0=0 # V: [D] bucket line along boom and stick, 16 mm x 5.5 m [E] = 1.1e-3 m^3 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], section 3: 0.7-1.2 GPa | p0: all start at tank pressure ;
+node A2 V=8.0e-4 Kwall=3e9 p0=0 # V: [D] stick line along the boom, 16 mm x 4.0 m [E] = 8.0e-4 m^3 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], typically 0.7-1.2 GPa with hoses | p0: all start at tank pressure ;
+node B2 V=8.0e-4 Kwall=3e9 p0=0 # V: [D] stick line along the boom, 16 mm x 4.0 m [E] = 8.0e-4 m^3 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], typically 0.7-1.2 GPa with hoses | p0: all start at tank pressure ;
+node A3 V=1.1e-3 Kwall=3e9 p0=0 # V: [D] bucket line along boom and stick, 16 mm x 5.5 m [E] = 1.1e-3 m^3 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], typically 0.7-1.2 GPa with hoses | p0: all start at tank pressure ;
+node B3 V=1.1e-3 Kwall=3e9 p0=0 # V: [D] bucket line along boom and stick, 16 mm x 5.5 m [E] = 1.1e-3 m^3 | Kwall: [E] the hose&apos;s effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], typically 0.7-1.2 GPa with hoses | p0: all start at tank pressure ;
 ;
 # ---- gear pump H1: NSh-32 ----------------------------------------------------------------- ;
 # Qi = 32e-6 * 209.44/(2 pi) = 1.067e-3 m^3/s = 64 L/min [D]. ;
-pump H1 in=T out=P D=32e-6 speed=209.44 etav=0.92 prated=16e6 # D: [S] NSh-32: 32 cm^3/rev, the standard pump of the MTZ-80/82 base (parameters.md section 1: bzp.by product 417, traktoramira.ru) | speed: [E] 2000 rpm, section 1: 1700-2200 rpm | etav: [E] at prated, section 1: 0.90-0.94 | prated: [S] the &quot;-3&quot; (16 MPa nominal) class of the NSh pumps ;
+pump H1 in=T out=P D=32e-6 speed=209.44 etav=0.92 prated=16e6 # D: [S] NSh-32: 32 cm^3/rev, the standard pump of the MTZ-80/82 base (bzp.by product 417, traktoramira.ru) | speed: [E] 2000 rpm, typically 1700-2200 rpm | etav: [E] at prated, typically 0.90-0.94 for gear pumps | prated: [S] the &quot;-3&quot; (16 MPa nominal) class of the NSh pumps ;
 ;
 # ---- safety valve KP1 at the valve inlet ------------------------------------------------ ;
-# 16.5 MPa [S, seed 1] is taken as the FULL-FLOW pressure (pfull), the pressure with the ;
-# whole pump flow passing the valve, because (1) a relief valve is adjusted in the ;
-# field by dead-heading a cylinder at rated pump speed and reading the gauge, i.e. with ;
-# the full pump flow through it, (2) a &quot;setting&quot; on a spec sheet means the pressure at ;
-# rated flow (DESIGN.md, Physics), (3) it then holds a 16 MPa class pump within 3 % of ;
-# its nominal pressure at stall [D]. Seed 1&apos;s own model enters it as eq. 4&apos;s p_set, ;
-# the cracking pressure: to reproduce the seed, override KP1.pcrack=16.5e6 and ;
+# 16.5 MPa [S, SimHydraulics excavator paper] is taken as the FULL-FLOW pressure (pfull), ;
+# the pressure with the whole pump flow passing the valve, because (1) a relief valve is ;
+# adjusted in the field by dead-heading a cylinder at rated pump speed and reading the ;
+# gauge, i.e. with the full pump flow through it, (2) a &quot;setting&quot; on a spec sheet means the ;
+# pressure at rated flow, (3) it then holds a 16 MPa class pump within 3 % of its nominal ;
+# pressure at stall [D]. The paper&apos;s own model enters it as its eq. 4&apos;s p_set, the ;
+# cracking pressure: to reproduce that model, override KP1.pcrack=16.5e6 and ;
 # KP1.pfull to about 18e6. amax passes the pump flow at pfull: ;
 # 1.067e-3/(0.62 sqrt(2 * 16.5e6/870)) = 8.83e-6, rounded up. ;
-relief KP1 in=P out=T pcrack=15.0e6 pfull=16.5e6 amax=8.9e-6 Cd=0.62 # pcrack: [E] 1.5 MPa override of a direct-acting valve, section 3: 1-3 MPa | pfull: [S] seed 1, full-flow (see above) | amax: [D] passes the pump flow at pfull, 8.83e-6 rounded up | Cd: [S] Wolfram PressureReliefValve (section 3) ;
+relief KP1 in=P out=T pcrack=15.0e6 pfull=16.5e6 amax=8.9e-6 Cd=0.62 # pcrack: [E] 1.5 MPa override of a direct-acting valve, typically 1-3 MPa | pfull: [S] the SimHydraulics excavator paper, full-flow (see above) | amax: [D] passes the pump flow at pfull, 8.83e-6 rounded up | Cd: [S] Wolfram PressureReliefValve ;
 ;
 # ---- valve block P1-P3: three open-centre 6-way sections ---------------------------------- ;
-# Same spool for all three [E]. Areas are section 3&apos;s 20 t values scaled by the flow ;
-# ratio 64/210 = 0.30 (same port velocities) [D from E]. The inlet edges pass 64 L/min ;
-# with rho/2 (1.067e-3/(0.62 * 60e-6))^2 = 0.36 MPa. The bypass, rounded up, drops ;
-# rho/2 (1.067e-3/(0.62 * 80e-6))^2 = 0.20 MPa a section, so the neutral pump pressure is ;
-# about 3 x 0.20 = 0.60 MPa [D]. The outlet edges open before the inlet edges (no trapped ;
-# oil). The load-check valves keep the engine defaults. ;
+# Same spool for all three [E]. Areas are a 20 t machine&apos;s typical main-valve areas [E] ;
+# scaled by the flow ratio 64/210 = 0.30 (same port velocities) [D from E]. The inlet ;
+# edges pass 64 L/min with rho/2 (1.067e-3/(0.62 * 60e-6))^2 = 0.36 MPa. The bypass, ;
+# rounded up, drops rho/2 (1.067e-3/(0.62 * 80e-6))^2 = 0.20 MPa a section, so the neutral ;
+# pump pressure is about 3 x 0.20 = 0.60 MPa [D]. The outlet edges open before the inlet ;
+# edges (no trapped oil). The load-check valves keep the engine defaults. ;
 # Positive command extends the section&apos;s cylinder (P-&gt;A, B-&gt;T open): P1 &gt; 0 lowers the ;
 # boom (see the DP1/KO1 note), P2 &gt; 0 extends C2, P3 &gt; 0 extends C3. ;
-section P1 P=P T=T A=A1 B=B1v C=P D=BP1 stroke=8e-3 tau=0.02 Cd=0.62 amax_PA=60e-6 h0_PA=1.5e-3 amax_PB=60e-6 h0_PB=1.5e-3 amax_AT=80e-6 h0_AT=1.0e-3 amax_BT=80e-6 h0_BT=1.0e-3 amax_CD=80e-6 close_CD=5e-3 drive=C1 # stroke: [E] spool travel at command 1, a manual tractor valve | tau: [E] spool lag, lever-operated | Cd: [S] as KP1 | amax_PA, amax_PB: [D] section 3 80-200 mm^2 x 0.30 = 24-61 mm^2 | h0_PA, h0_PB: [E] overlap of the inlet edges | amax_AT, amax_BT: [D] section 3 150-300 mm^2 x 0.30 = 46-91 mm^2 | h0_AT, h0_BT: [E] the outlet opens before the inlet (no trapped oil) | amax_CD: [D] bypass in neutral, section 3 100-250 mm^2 x 0.30 = 30-76, rounded up: 0.20 MPa a section | close_CD: [D] bypass closed after 5 mm, section 3 5-8 mm of 9-12 mm, scaled | chk_pcrack, chk_prange, chk_amax: [E] load-check valves: engine defaults ;
-section P2 P=P T=T A=A2 B=B2 C=BP1 D=BP2 stroke=8e-3 tau=0.02 Cd=0.62 amax_PA=60e-6 h0_PA=1.5e-3 amax_PB=60e-6 h0_PB=1.5e-3 amax_AT=80e-6 h0_AT=1.0e-3 amax_BT=80e-6 h0_BT=1.0e-3 amax_CD=80e-6 close_CD=5e-3 drive=C2 # stroke: [E] spool travel at command 1, a manual tractor valve | tau: [E] spool lag, lever-operated | Cd: [S] as KP1 | amax_PA, amax_PB: [D] section 3 80-200 mm^2 x 0.30 = 24-61 mm^2 | h0_PA, h0_PB: [E] overlap of the inlet edges | amax_AT, amax_BT: [D] section 3 150-300 mm^2 x 0.30 = 46-91 mm^2 | h0_AT, h0_BT: [E] the outlet opens before the inlet (no trapped oil) | amax_CD: [D] bypass in neutral, section 3 100-250 mm^2 x 0.30 = 30-76, rounded up: 0.20 MPa a section | close_CD: [D] bypass closed after 5 mm, section 3 5-8 mm of 9-12 mm, scaled | chk_pcrack, chk_prange, chk_amax: [E] load-check valves: engine defaults ;
-section P3 P=P T=T A=A3 B=B3 C=BP2 D=T stroke=8e-3 tau=0.02 Cd=0.62 amax_PA=60e-6 h0_PA=1.5e-3 amax_PB=60e-6 h0_PB=1.5e-3 amax_AT=80e-6 h0_AT=1.0e-3 amax_BT=80e-6 h0_BT=1.0e-3 amax_CD=80e-6 close_CD=5e-3 drive=C3 # stroke: [E] spool travel at command 1, a manual tractor valve | tau: [E] spool lag, lever-operated | Cd: [S] as KP1 | amax_PA, amax_PB: [D] section 3 80-200 mm^2 x 0.30 = 24-61 mm^2 | h0_PA, h0_PB: [E] overlap of the inlet edges | amax_AT, amax_BT: [D] section 3 150-300 mm^2 x 0.30 = 46-91 mm^2 | h0_AT, h0_BT: [E] the outlet opens before the inlet (no trapped oil) | amax_CD: [D] bypass in neutral, section 3 100-250 mm^2 x 0.30 = 30-76, rounded up: 0.20 MPa a section | close_CD: [D] bypass closed after 5 mm, section 3 5-8 mm of 9-12 mm, scaled | chk_pcrack, chk_prange, chk_amax: [E] load-check valves: engine defaults ;
+section P1 P=P T=T A=A1 B=B1v C=P D=BP1 stroke=8e-3 tau=0.02 Cd=0.62 amax_PA=60e-6 h0_PA=1.5e-3 amax_PB=60e-6 h0_PB=1.5e-3 amax_AT=80e-6 h0_AT=1.0e-3 amax_BT=80e-6 h0_BT=1.0e-3 amax_CD=80e-6 close_CD=5e-3 drive=C1 # stroke: [E] spool travel at command 1, a manual tractor valve | tau: [E] spool lag, lever-operated | Cd: [S] as KP1 | amax_PA, amax_PB: [D] a 20 t valve&apos;s 80-200 mm^2 [E] x 0.30 = 24-61 mm^2 | h0_PA, h0_PB: [E] overlap of the inlet edges | amax_AT, amax_BT: [D] a 20 t valve&apos;s 150-300 mm^2 [E] x 0.30 = 46-91 mm^2 | h0_AT, h0_BT: [E] the outlet opens before the inlet (no trapped oil) | amax_CD: [D] bypass in neutral, a 20 t valve&apos;s 100-250 mm^2 [E] x 0.30 = 30-76, rounded up: 0.20 MPa a section | close_CD: [D] bypass closed after 5 mm, a 20 t valve&apos;s 5-8 mm of 9-12 mm [E], scaled | chk_pcrack, chk_prange, chk_amax: [E] load-check valves: engine defaults ;
+section P2 P=P T=T A=A2 B=B2 C=BP1 D=BP2 stroke=8e-3 tau=0.02 Cd=0.62 amax_PA=60e-6 h0_PA=1.5e-3 amax_PB=60e-6 h0_PB=1.5e-3 amax_AT=80e-6 h0_AT=1.0e-3 amax_BT=80e-6 h0_BT=1.0e-3 amax_CD=80e-6 close_CD=5e-3 drive=C2 # stroke: [E] spool travel at command 1, a manual tractor valve | tau: [E] spool lag, lever-operated | Cd: [S] as KP1 | amax_PA, amax_PB: [D] a 20 t valve&apos;s 80-200 mm^2 [E] x 0.30 = 24-61 mm^2 | h0_PA, h0_PB: [E] overlap of the inlet edges | amax_AT, amax_BT: [D] a 20 t valve&apos;s 150-300 mm^2 [E] x 0.30 = 46-91 mm^2 | h0_AT, h0_BT: [E] the outlet opens before the inlet (no trapped oil) | amax_CD: [D] bypass in neutral, a 20 t valve&apos;s 100-250 mm^2 [E] x 0.30 = 30-76, rounded up: 0.20 MPa a section | close_CD: [D] bypass closed after 5 mm, a 20 t valve&apos;s 5-8 mm of 9-12 mm [E], scaled | chk_pcrack, chk_prange, chk_amax: [E] load-check valves: engine defaults ;
+section P3 P=P T=T A=A3 B=B3 C=BP2 D=T stroke=8e-3 tau=0.02 Cd=0.62 amax_PA=60e-6 h0_PA=1.5e-3 amax_PB=60e-6 h0_PB=1.5e-3 amax_AT=80e-6 h0_AT=1.0e-3 amax_BT=80e-6 h0_BT=1.0e-3 amax_CD=80e-6 close_CD=5e-3 drive=C3 # stroke: [E] spool travel at command 1, a manual tractor valve | tau: [E] spool lag, lever-operated | Cd: [S] as KP1 | amax_PA, amax_PB: [D] a 20 t valve&apos;s 80-200 mm^2 [E] x 0.30 = 24-61 mm^2 | h0_PA, h0_PB: [E] overlap of the inlet edges | amax_AT, amax_BT: [D] a 20 t valve&apos;s 150-300 mm^2 [E] x 0.30 = 46-91 mm^2 | h0_AT, h0_BT: [E] the outlet opens before the inlet (no trapped oil) | amax_CD: [D] bypass in neutral, a 20 t valve&apos;s 100-250 mm^2 [E] x 0.30 = 30-76, rounded up: 0.20 MPa a section | close_CD: [D] bypass closed after 5 mm, a 20 t valve&apos;s 5-8 mm of 9-12 mm [E], scaled | chk_pcrack, chk_prange, chk_amax: [E] load-check valves: engine defaults ;
 ;
-# ---- overload valves KP2, KP3 on the head ends of C1 and C2 [S, seed 1] ------------------ ;
+# ---- overload valves KP2, KP3 on the C1 and C2 head ends [S, SimHydraulics excavator paper] ;
 # Set above KP1 so that pump pressure never opens them, they open only when an external ;
 # load compresses a closed head end. The `overload` element also has an anti-cavitation ;
-# make-up check from the tank line (not named in seed 1, usual in such port valves), ;
-# left at the engine defaults. amax: 6.67e-4/(0.62 sqrt(2 * 19e6/870)) = 5.15e-6. ;
-overload KP2 port=A1 tank=T pcrack=17.5e6 pfull=19.0e6 amax=5.2e-6 # pcrack, pfull: [E] 1 MPa above KP1&apos;s full-flow pressure | amax: [D] 40 L/min of displaced oil at pfull [E], 6.67e-4/(0.62 sqrt(2 * 19e6/870)) = 5.15e-6 | mk_pcrack, mk_prange, mk_amax: [E] the make-up check (not named in seed 1, usual in such port valves): engine defaults ;
-overload KP3 port=A2 tank=T pcrack=17.5e6 pfull=19.0e6 amax=5.2e-6 # pcrack, pfull: [E] 1 MPa above KP1&apos;s full-flow pressure | amax: [D] 40 L/min of displaced oil at pfull [E], 6.67e-4/(0.62 sqrt(2 * 19e6/870)) = 5.15e-6 | mk_pcrack, mk_prange, mk_amax: [E] the make-up check (not named in seed 1, usual in such port valves): engine defaults ;
+# make-up check from the tank line (not named in the SimHydraulics excavator paper, ;
+# usual in such port valves), left at the engine defaults. ;
+# amax: 6.67e-4/(0.62 sqrt(2 * 19e6/870)) = 5.15e-6. ;
+overload KP2 port=A1 tank=T pcrack=17.5e6 pfull=19.0e6 amax=5.2e-6 # pcrack, pfull: [E] 1 MPa above KP1&apos;s full-flow pressure | amax: [D] 40 L/min of displaced oil at pfull [E], 6.67e-4/(0.62 sqrt(2 * 19e6/870)) = 5.15e-6 | mk_pcrack, mk_prange, mk_amax: [E] the make-up check (not named in the SimHydraulics excavator paper, usual in such port valves): engine defaults ;
+overload KP3 port=A2 tank=T pcrack=17.5e6 pfull=19.0e6 amax=5.2e-6 # pcrack, pfull: [E] 1 MPa above KP1&apos;s full-flow pressure | amax: [D] 40 L/min of displaced oil at pfull [E], 6.67e-4/(0.62 sqrt(2 * 19e6/870)) = 5.15e-6 | mk_pcrack, mk_prange, mk_amax: [E] the make-up check (not named in the SimHydraulics excavator paper, usual in such port valves): engine defaults ;
 ;
-# ---- one-way flow control on the C1 rod end: throttle DP1 + check KO1 [S, seed 1] --------- ;
+# ---- one-way flow control on the C1 rod end: throttle DP1 + check KO1 [S, the same paper] ;
 # DP1 meters the oil that leaves the rod end while the boom lowers (C1 extends). At full ;
 # pump flow into the head end C1 extends at 1.067e-3/9.50e-3 = 0.112 m/s and the rod end ;
 # returns 0.112 * 7.04e-3 = 7.9e-4 m^3/s, which passes DP1 with 3 MPa [E target]: ;
@@ -210,9 +215,9 @@ check KO1 in=B1v out=B1 pcrack=0.05e6 prange=0.2e6 amax=80e-6 # pcrack, prange: 
 # extensions, mid-stroke (the MuJoCo model sets them). Lmin: pin-to-pin length fully ;
 # retracted, for the MuJoCo model mjcf/borex2201.xml (x = tendon length - Lmin): stroke + ;
 # 0.32 m (C1), 0.30 m (C2), 0.28 m (C3) of pin eyes, gland and piston [E]. ;
-cylinder C1 A=A1 B=B1 bore=0.110 rod=0.056 stroke=0.80 VdA=3e-5 VdB=3e-5 Fpre=20 fc=1e-4 Kbrk=1.2 vbrk=0.01 b=5e3 x0=0.40 Lmin=1.12 # bore, rod, stroke: [E] parameters.md section 1: boom 100-110/50-56 mm, strokes 0.7-0.9 m | VdA, VdB: [E] dead volumes with ports | Fpre, fc, Kbrk, vbrk, b: [S] Friction (Simscape Cylinder Friction form) - MathWorks excavator example (section 3) | x0: [E] initial extension, mid-stroke (the MuJoCo model sets it) | Lmin: [E] pin-to-pin length fully retracted, stroke + 0.32 m of pin eyes, gland and piston ;
-cylinder C2 A=A2 B=B2 bore=0.100 rod=0.050 stroke=0.90 VdA=3e-5 VdB=3e-5 Fpre=20 fc=1e-4 Kbrk=1.2 vbrk=0.01 b=5e3 x0=0.45 Lmin=1.20 # bore, rod, stroke: [E] parameters.md section 1: stick 100/50 mm, strokes 0.7-0.9 m | VdA, VdB: [E] dead volumes with ports | Fpre, fc, Kbrk, vbrk, b: [S] Friction (Simscape Cylinder Friction form) - MathWorks excavator example (section 3) | x0: [E] initial extension, mid-stroke (the MuJoCo model sets it) | Lmin: [E] pin-to-pin length fully retracted, stroke + 0.30 m of pin eyes, gland and piston ;
-cylinder C3 A=A3 B=B3 bore=0.090 rod=0.045 stroke=0.70 VdA=3e-5 VdB=3e-5 Fpre=20 fc=1e-4 Kbrk=1.2 vbrk=0.01 b=5e3 x0=0.35 Lmin=0.98 # bore, rod, stroke: [E] parameters.md section 1: bucket 80-90/40-50 mm, strokes 0.7-0.9 m | VdA, VdB: [E] dead volumes with ports | Fpre, fc, Kbrk, vbrk, b: [S] Friction (Simscape Cylinder Friction form) - MathWorks excavator example (section 3) | x0: [E] initial extension, mid-stroke (the MuJoCo model sets it) | Lmin: [E] pin-to-pin length fully retracted, stroke + 0.28 m of pin eyes, gland and piston ;"/>
+cylinder C1 A=A1 B=B1 bore=0.110 rod=0.056 stroke=0.80 VdA=3e-5 VdB=3e-5 Fpre=20 fc=1e-4 Kbrk=1.2 vbrk=0.01 b=5e3 x0=0.40 Lmin=1.12 # bore, rod, stroke: [E] typical of such backhoes: boom 100-110/50-56 mm, strokes 0.7-0.9 m | VdA, VdB: [E] dead volumes with ports | Fpre, fc, Kbrk, vbrk, b: [S] Friction (Simscape Cylinder Friction form) - MathWorks excavator example | x0: [E] initial extension, mid-stroke (the MuJoCo model sets it) | Lmin: [E] pin-to-pin length fully retracted, stroke + 0.32 m of pin eyes, gland and piston ;
+cylinder C2 A=A2 B=B2 bore=0.100 rod=0.050 stroke=0.90 VdA=3e-5 VdB=3e-5 Fpre=20 fc=1e-4 Kbrk=1.2 vbrk=0.01 b=5e3 x0=0.45 Lmin=1.20 # bore, rod, stroke: [E] typical of such backhoes: stick 100/50 mm, strokes 0.7-0.9 m | VdA, VdB: [E] dead volumes with ports | Fpre, fc, Kbrk, vbrk, b: [S] Friction (Simscape Cylinder Friction form) - MathWorks excavator example | x0: [E] initial extension, mid-stroke (the MuJoCo model sets it) | Lmin: [E] pin-to-pin length fully retracted, stroke + 0.30 m of pin eyes, gland and piston ;
+cylinder C3 A=A3 B=B3 bore=0.090 rod=0.045 stroke=0.70 VdA=3e-5 VdB=3e-5 Fpre=20 fc=1e-4 Kbrk=1.2 vbrk=0.01 b=5e3 x0=0.35 Lmin=0.98 # bore, rod, stroke: [E] typical of such backhoes: bucket 80-90/40-50 mm, strokes 0.7-0.9 m | VdA, VdB: [E] dead volumes with ports | Fpre, fc, Kbrk, vbrk, b: [S] Friction (Simscape Cylinder Friction form) - MathWorks excavator example | x0: [E] initial extension, mid-stroke (the MuJoCo model sets it) | Lmin: [E] pin-to-pin length fully retracted, stroke + 0.28 m of pin eyes, gland and piston ;"/>
       </instance>
     </plugin>
   </extension>
@@ -253,8 +258,9 @@ cylinder C3 A=A3 B=B3 bore=0.090 rod=0.045 stroke=0.70 VdA=3e-5 VdB=3e-5 Fpre=20
     <!-- The ground: the only thing the front touches (bucket, stick and boom collide with it). -->
     <geom name="ground" type="plane" size="20 20 0.1" material="ground"/>
 
-    <!-- The tractor base (MTZ-80/82 class [S] parameters.md section 1), welded to the world:
-         seed 1 models only the working equipment. Shapes are visual only [E]: rear wheels
+    <!-- The tractor base (MTZ-80/82 class [S]: the base whose standard pump is the NSh-32,
+         bzp.by, traktoramira.ru), welded to the world: the SimHydraulics excavator paper
+         models only the working equipment. Shapes are visual only [E]: rear wheels
          r = 0.78 m (15.5R38 tyre), front wheels r = 0.5 m, wheelbase 2.35 m, the rear axle
          1.1 m ahead of the slewing axis. It has no collision geoms: nothing but its own front
          could reach it, and self-collisions are not modelled. -->
@@ -293,7 +299,7 @@ cylinder C3 A=A3 B=B3 bore=0.090 rod=0.045 stroke=0.70 VdA=3e-5 VdB=3e-5 Fpre=20
       <geom name="pad_right" class="visual" type="box" size="0.2 0.15 0.03" pos="-0.35 -1.3 0.03"
         material="steel"/>
 
-      <!-- Slewing column with its mast, fixed (no swing drive in seed 1). Its frame is the
+      <!-- Slewing column with its mast, fixed (no swing drive in the SimHydraulics excavator paper). Its frame is the
            tractor's: origin on the ground under the slewing axis (x = 0). -->
       <body name="column">
         <!-- 300 kg [E]; box 0.5 x 0.5 x 1.5 m centred at (0, 0, 1.2):

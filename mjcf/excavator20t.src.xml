@@ -1,15 +1,17 @@
 <!--
   excavator20t: a 20-22 t crawler excavator (CAT 320 / Kobelco SK200 / Komatsu PC200 class, the
-  machine class of seed 2), MuJoCo model with its hydraulic circuit in the excahyd.hydraulics
-  plugin.
+  machine class of the paper "A simulation environment for excavator dynamics", an MSC.ADAMS and
+  Simulink co-simulation of an excavator: "the co-simulation paper" below), MuJoCo model with
+  its hydraulic circuit in the excahyd.hydraulics plugin.
 
   THIS IS THE SOURCE FILE. mjcf/build_models.py writes mjcf/excavator20t.xml from it, putting the
   circuit python/excahyd/circuits/excavator20t.net (XML-escaped) in place of the netlist
   placeholder of the plugin config. Edit this file and the .net file, then run
   `python mjcf/build_models.py excavator20t`.
 
-  Numbers and their sources: ../shared/reference/parameters.md (cited as "P2" for its section 2);
-  marks as there: [S] read in a public source, [D] derived from sourced numbers, [E] estimate.
+  Numbers and their sources: published data of the CAT 320 and 320D3, Kobelco SK200-8 and
+  Komatsu PC200-8, named where used; marks: [S] read in a public source, [D] derived from
+  sourced numbers, [E] estimate.
   docs/models.md has the pin table, the working range against the published one and the checks.
 
   Frames and units: SI, angles in rad. World: x forward, y left, z up, ground plane z = 0. The
@@ -18,7 +20,7 @@
   Kinematic tree (closed loop marked *):
     undercarriage  free joint            tracks on the ground through contacts (it can tip, rock)
       upper        swing (hinge z)       swing bearing, driven by the swing motor (actuator swing)
-                   frame_pitch, frame_roll  stiff hinges for the frame flexibility of seed 2
+                   frame_pitch, frame_roll  stiff hinges for the frame flexibility of the co-simulation paper
         boom       boom (hinge)          cylinders boomL, boomR (upper frame -> boom)
           arm      arm (hinge)           cylinder arm (boom -> arm tail)
             rocker rocker (hinge)        the "arm link" of the bucket linkage; cylinder bucket
@@ -49,7 +51,7 @@
   (docs/plugin.md). The twin boom cylinders share the boom valve section, which the ctrl of boomL
   drives; the ctrl of boomR is ignored (netlist: section Vboom drive=boomL).
 
-  Payload (soil stand-in, 1440 kg [D]: the 0.80 m^3 bucket of P2 [S] x 1800 kg/m^3 soil [E]): the
+  Payload (soil stand-in, 1440 kg [D]: the Kobelco SK200-8's 0.80 m^3 bucket [S] x 1800 kg/m^3 soil [E]): the
   body `payload`, fixed inside the bucket (no joint, no contacts), loaded at 1440 kg. A scenario
   switches it (fill, dump, another soil) by its mass, which MuJoCo reads at every step:
     b = model.body("payload").id
@@ -59,13 +61,14 @@
   excahyd.equilibrate sees it). It is not a free body that falls out when dumping: a soil model
   will replace it.
 
-  Masses: stated ones [S] for boom, arm and bucket (P2, Kobelco SK200-8); the others [E], chosen so
-  that the machine without payload weighs 21.78 t (P2: operating weight 21.6-22.6 t [S]). Hydraulic
-  cylinders are not separate bodies (seed 2 assumption 1: their masses are small against the
-  front's): their mass is part of the undercarriage and upper structure figures, except the
-  bucket cylinder's rod, lumped into the rocker for the numerics (see there). Every inertia is
-  computed from boxes (m/12 (b^2 + c^2) etc. about each box centre, parallel-axis terms to the
-  body's centre of mass, boxes rotated with their segment); the boxes are listed at each body.
+  Masses: stated ones [S] for boom, arm and bucket (Kobelco SK200-8); the others [E], chosen so
+  that the machine without payload weighs 21.78 t (CAT 320: operating weight 21.6-22.6 t [S]).
+  Hydraulic cylinders are not separate bodies (the co-simulation paper's assumption 1: their
+  masses are small against the front's): their mass is part of the undercarriage and upper
+  structure figures, except the bucket cylinder's rod, lumped into the rocker for the numerics
+  (see there). Every inertia is computed from boxes (m/12 (b^2 + c^2) etc. about each box centre,
+  parallel-axis terms to the body's centre of mass, boxes rotated with their segment); the boxes
+  are listed at each body.
 
   Contacts (contype/conaffinity bits, so no self-collisions and no <contact><exclude> list is
   needed; no other pairs are needed):
@@ -104,7 +107,7 @@
 
   <default>
     <default class="excavator20t">
-      <!-- seed 2 assumption 3: passive revolute joints without friction -->
+      <!-- the co-simulation paper's assumption 3: passive revolute joints without friction -->
       <joint damping="0"/>
       <site group="4" size="0.04" rgba="0.9 0.1 0.1 1"/>
       <default class="visual">
@@ -160,7 +163,7 @@
     <geom name="ground" type="plane" size="0 0 0.05" material="ground" friction="0.5"/>
 
     <!-- ===================== undercarriage ===================== -->
-    <!-- Frame origin on the ground under the swing axis. Tracks [S] P2 (CAT 320): length
+    <!-- Frame origin on the ground under the swing axis. Tracks [S] (CAT 320): length
          4.45 m, idler-to-sprocket 3.65 m, gauge 2.38 m; shoes 0.6 m wide [E]. -->
     <body name="undercarriage" childclass="excavator20t">
       <freejoint name="undercarriage"/>
@@ -209,9 +212,9 @@
              brake is not part of the MJCF: it is the netlist motor's (parameters brake, spool),
              applied by the plugin through the swing actuator. -->
         <joint name="swing" axis="0 0 1" armature="270" frictionloss="1700"/>
-        <!-- Frame flexibility (seed 2: flexible travelling and swing body frames). Two stiff hinges
-             at the bearing, about the upper structure's own y and x axes (they turn with the
-             swing). stiffness [E]: first frame modes of 20 t excavators lie around 10-20 Hz [E];
+        <!-- Frame flexibility (the co-simulation paper: flexible travelling and swing body
+             frames). Two stiff hinges at the bearing, about the upper structure's own y and x
+             axes (they turn with the swing). stiffness [E]: first frame modes of 20 t excavators lie around 10-20 Hz [E];
              7.5e8 N m/rad puts the pitch mode of upper structure and front at 12 Hz with the
              front at mid reach and an empty bucket (pitch inertia about the bearing 1.34e5
              kg m^2, computed from this model; 10 Hz with the payload, 1.86e5 kg m^2), 2.0e8
@@ -219,9 +222,9 @@
              2 zeta sqrt(k I) with zeta = 0.05 [E] (welded steel frame, bolted bearing). -->
         <joint name="frame_pitch" axis="0 1 0" stiffness="7.5e8" damping="1.0e6"/>
         <joint name="frame_roll" axis="1 0 0" stiffness="2.0e8" damping="2.1e5"/>
-        <!-- 8900 kg [E] (P2: 8-9.5 t with a 3-4.5 t counterweight). Boxes (x, y, z size at
+        <!-- 8900 kg [E] (20 t class: 8-9.5 t with a 3-4.5 t counterweight [E]). Boxes (x, y, z size at
              centre): counterweight 3900 kg 0.75 x 2.5 x 1.0 at (-2.375, 0, 0.55) (rear at the
-             2.83 m tail swing radius [S] P2); revolving frame and deck 1900 kg 2.9 x 2.4 x 0.4 at
+             2.83 m tail swing radius [S] CAT 320); revolving frame and deck 1900 kg 2.9 x 2.4 x 0.4 at
              (-0.55, 0, 0.2); boom foot bracket 400 kg 0.8 x 0.9 x 1.0 at (0.2, 0, 0.6); engine,
              pumps, cooler and 200 kg oil [S] 1900 kg 1.4 x 2.4 x 1.0 at (-1.3, 0, 0.9); cab 500 kg
              1.5 x 0.7 x 1.6 at (0.15, 0.9, 1.2); tanks and valves 300 kg 1.5 x 0.7 x 1.0 at
@@ -253,7 +256,7 @@
         <body name="boom" pos="0.20 0 0.95" euler="0 -0.349066 0">
           <joint name="boom" axis="0 -1 0" ref="0.349066" range="-0.86549 0.96880"
                  limited="false"/>
-          <!-- 1670 kg [S] P2 (Kobelco SK200-8, 5.65 m boom; pin spacing here 5.70 m [S] CAT 320).
+          <!-- 1670 kg [S] (Kobelco SK200-8, 5.65 m boom; pin spacing here 5.70 m [S] CAT 320).
                Bent boom: two boxes 0.55 m wide, foot -> knee (2.80, 0.45) 0.6 m deep and knee ->
                arm pin 0.5 m deep, mass split by length (821 kg, 849 kg). -->
           <inertial pos="2.849 0 0.225" mass="1670" fullinertia="111.6 4592 4565 0 7.363 0"/>
@@ -274,7 +277,7 @@
           <body name="arm" pos="5.70 0 0" euler="0 1.570796 0">
             <joint name="arm" axis="0 1 0" ref="1.570796" range="0.42569 2.45334"
                    limited="false"/>
-            <!-- 1044 kg [S] P2 (Kobelco SK200-8, 2.94 m arm; pin spacing here 2.90 m [S] CAT 320).
+            <!-- 1044 kg [S] (Kobelco SK200-8, 2.94 m arm; pin spacing here 2.90 m [S] CAT 320).
                  One box 3.95 x 0.4 x 0.45 m from the tail (-0.95, 0.15) to (3.0, 0). -->
             <inertial pos="1.025 0 0.075" mass="1044" fullinertia="33.47 1377 1371 0 50.88 0"/>
             <geom name="arm_visual" class="visual" type="capsule" fromto="-0.95 0 0.15 2.95 0 0"
@@ -294,8 +297,8 @@
             <body name="rocker" pos="2.600 0 -0.150" euler="0 -0.926422 0">
               <joint name="rocker" axis="0 1 0" ref="-0.926422"/>
               <!-- 140 kg: two side plates 60 kg [E], 0.85 x 0.04 x 0.16 m at y = +-0.25, and the
-                   bucket cylinder's rod and piston, 80 kg [E] as a point mass at J. Seed 2 leaves
-                   cylinder masses out; this one is kept because without it the bucket cylinder
+                   bucket cylinder's rod and piston, 80 kg [E] as a point mass at J. The
+                   co-simulation paper leaves cylinder masses out; this one is kept because without it the bucket cylinder
                    would push on a 20 kg effective mass at J (rocker alone), tied to the bucket
                    only through the soft loop constraint: with the cylinder's oil spring (about
                    1.6e7 N/m) and viscous friction (2e4 N s/m), both explicit across a 1 ms step,
@@ -318,7 +321,7 @@
             <body name="bucket" pos="2.90 0 0" euler="0 1.570796 0">
               <joint name="bucket" axis="0 1 0" ref="1.570796" range="-0.71622 2.37354"
                      limited="false"/>
-              <!-- 640 kg [S] P2 (Kobelco SK200-8, 0.80 m^3). Inertia of the solid envelope box
+              <!-- 640 kg [S] (Kobelco SK200-8, 0.80 m^3). Inertia of the solid envelope box
                    1.5 x 1.1 x 0.75 m at (0.8, 0, 0.42) [E] -->
               <inertial pos="0.8 0 0.42" mass="640" diaginertia="94.53 150 184.5"/>
               <!-- shell: back (0.05, 0.12)-(0.40, 0.68), bottom -(1.10, 0.70), floor -(1.50, 0),

@@ -3,16 +3,18 @@
      `python mjcf/build_models.py excavator20t`. -->
 <!--
   excavator20t: a 20-22 t crawler excavator (CAT 320 / Kobelco SK200 / Komatsu PC200 class, the
-  machine class of seed 2), MuJoCo model with its hydraulic circuit in the excahyd.hydraulics
-  plugin.
+  machine class of the paper "A simulation environment for excavator dynamics", an MSC.ADAMS and
+  Simulink co-simulation of an excavator: "the co-simulation paper" below), MuJoCo model with
+  its hydraulic circuit in the excahyd.hydraulics plugin.
 
   THIS IS THE SOURCE FILE. mjcf/build_models.py writes mjcf/excavator20t.xml from it, putting the
   circuit python/excahyd/circuits/excavator20t.net (XML-escaped) in place of the netlist
   placeholder of the plugin config. Edit this file and the .net file, then run
   `python mjcf/build_models.py excavator20t`.
 
-  Numbers and their sources: ../shared/reference/parameters.md (cited as "P2" for its section 2);
-  marks as there: [S] read in a public source, [D] derived from sourced numbers, [E] estimate.
+  Numbers and their sources: published data of the CAT 320 and 320D3, Kobelco SK200-8 and
+  Komatsu PC200-8, named where used; marks: [S] read in a public source, [D] derived from
+  sourced numbers, [E] estimate.
   docs/models.md has the pin table, the working range against the published one and the checks.
 
   Frames and units: SI, angles in rad. World: x forward, y left, z up, ground plane z = 0. The
@@ -21,7 +23,7 @@
   Kinematic tree (closed loop marked *):
     undercarriage  free joint            tracks on the ground through contacts (it can tip, rock)
       upper        swing (hinge z)       swing bearing, driven by the swing motor (actuator swing)
-                   frame_pitch, frame_roll  stiff hinges for the frame flexibility of seed 2
+                   frame_pitch, frame_roll  stiff hinges for the frame flexibility of the co-simulation paper
         boom       boom (hinge)          cylinders boomL, boomR (upper frame -> boom)
           arm      arm (hinge)           cylinder arm (boom -> arm tail)
             rocker rocker (hinge)        the "arm link" of the bucket linkage; cylinder bucket
@@ -52,7 +54,7 @@
   (docs/plugin.md). The twin boom cylinders share the boom valve section, which the ctrl of boomL
   drives; the ctrl of boomR is ignored (netlist: section Vboom drive=boomL).
 
-  Payload (soil stand-in, 1440 kg [D]: the 0.80 m^3 bucket of P2 [S] x 1800 kg/m^3 soil [E]): the
+  Payload (soil stand-in, 1440 kg [D]: the Kobelco SK200-8's 0.80 m^3 bucket [S] x 1800 kg/m^3 soil [E]): the
   body `payload`, fixed inside the bucket (no joint, no contacts), loaded at 1440 kg. A scenario
   switches it (fill, dump, another soil) by its mass, which MuJoCo reads at every step:
     b = model.body("payload").id
@@ -62,13 +64,14 @@
   excahyd.equilibrate sees it). It is not a free body that falls out when dumping: a soil model
   will replace it.
 
-  Masses: stated ones [S] for boom, arm and bucket (P2, Kobelco SK200-8); the others [E], chosen so
-  that the machine without payload weighs 21.78 t (P2: operating weight 21.6-22.6 t [S]). Hydraulic
-  cylinders are not separate bodies (seed 2 assumption 1: their masses are small against the
-  front's): their mass is part of the undercarriage and upper structure figures, except the
-  bucket cylinder's rod, lumped into the rocker for the numerics (see there). Every inertia is
-  computed from boxes (m/12 (b^2 + c^2) etc. about each box centre, parallel-axis terms to the
-  body's centre of mass, boxes rotated with their segment); the boxes are listed at each body.
+  Masses: stated ones [S] for boom, arm and bucket (Kobelco SK200-8); the others [E], chosen so
+  that the machine without payload weighs 21.78 t (CAT 320: operating weight 21.6-22.6 t [S]).
+  Hydraulic cylinders are not separate bodies (the co-simulation paper's assumption 1: their
+  masses are small against the front's): their mass is part of the undercarriage and upper
+  structure figures, except the bucket cylinder's rod, lumped into the rocker for the numerics
+  (see there). Every inertia is computed from boxes (m/12 (b^2 + c^2) etc. about each box centre,
+  parallel-axis terms to the body's centre of mass, boxes rotated with their segment); the boxes
+  are listed at each body.
 
   Contacts (contype/conaffinity bits, so no self-collisions and no <contact><exclude> list is
   needed; no other pairs are needed):
@@ -97,8 +100,11 @@
         <config key="netlist" value="excahyd 1 ;
 # ==================================================================================== ;
 # excavator20t: main circuit of a 20-22 t crawler excavator (CAT 320 / Kobelco SK200 / ;
-# Komatsu PC200 class, seed 2&apos;s machine class). Numbers: reference/parameters.md ;
-# sections 2-4. Marks: [S] sourced (named), [D] derived (from what), [E] estimate. ;
+# Komatsu PC200 class, the class of the machine in the paper &quot;A simulation environment ;
+# for excavator dynamics&quot;, an MSC.ADAMS and Simulink co-simulation). Numbers: published ;
+# data of these machines, component references (MathWorks, Wolfram), excavator service ;
+# manuals, else values typical of the class. ;
+# Marks: [S] sourced (named), [D] derived (from what), [E] estimate. ;
 # Each statement&apos;s numbers have their sources in the note that ends its line, ;
 # &apos;key: [mark] source&apos; parts separated by &apos;|&apos; (docs/netlist.md, Source notes). The ;
 # comment lines above a statement explain the layout and the reasoning. ;
@@ -135,21 +141,21 @@
 # ==================================================================================== ;
 ;
 # ---- fluid ---------------------------------------------------------------------------- ;
-fluid rho=870 beta=1.6e9 alpha=0.005 n=1.4 nu=32e-6 Recrit=150 # rho: [E] section 3 | beta: [E] gas-free oil, section 3: 1.5-1.8 GPa | alpha: [S] entrained air, MathWorks &quot;Hydraulic Fluid&quot; default | n: [E] | nu: [E] VG 46 at about 50 degC, section 3: 28-32 cSt | Recrit: [S] MathWorks example parameters (section 3) ;
+fluid rho=870 beta=1.6e9 alpha=0.005 n=1.4 nu=32e-6 Recrit=150 # rho: [E] typical of mineral hydraulic oil | beta: [E] gas-free oil, typically 1.5-1.8 GPa | alpha: [S] entrained air, MathWorks &quot;Hydraulic Fluid&quot; default | n: [E] | nu: [E] VG 46 at about 50 degC, typically 28-32 cSt | Recrit: [S] MathWorks example parameters ;
 ;
 tank T p=0 # p: [E] gauge pressure, vented tank ;
 ;
 # ---- node volumes ----------------------------------------------------------------------- ;
 # Hoses pi/4 d^2 L [D] for assumed routes [E]. Kwall=3e9 Pa on hose nodes [E]: their ;
-# effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], section 3: 0.7-1.2 GPa. ;
+# effective modulus 1/(1/1.6e9 + 1/3e9) = 1.04e9 Pa [D], typically 0.7-1.2 GPa with hoses. ;
 # Valve-internal galleries are rigid (no Kwall). All start at tank pressure. ;
-node G1 V=1.5e-3 Kwall=3e9 p0=0 # V: [E] pump to valve, 1&quot; x 2.5 m = 1.27e-3 m^3, plus inlet gallery 0.23e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], section 3: 0.7-1.2 GPa | p0: [E] all start at tank pressure ;
-node G2 V=1.5e-3 Kwall=3e9 p0=0 # V: [E] pump to valve, 1&quot; x 2.5 m = 1.27e-3 m^3, plus inlet gallery 0.23e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], section 3: 0.7-1.2 GPa | p0: [E] all start at tank pressure ;
+node G1 V=1.5e-3 Kwall=3e9 p0=0 # V: [E] pump to valve, 1&quot; x 2.5 m = 1.27e-3 m^3, plus inlet gallery 0.23e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], typically 0.7-1.2 GPa with hoses | p0: [E] all start at tank pressure ;
+node G2 V=1.5e-3 Kwall=3e9 p0=0 # V: [E] pump to valve, 1&quot; x 2.5 m = 1.27e-3 m^3, plus inlet gallery 0.23e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], typically 0.7-1.2 GPa with hoses | p0: [E] all start at tank pressure ;
 node N1 V=5e-5 p0=0 # V: [E] bypass channel between two sections | p0: [E] all start at tank pressure ;
 node N2 V=5e-5 p0=0 # V: [E] bypass channel between two sections | p0: [E] all start at tank pressure ;
 node Pn1 V=1.5e-4 p0=0 # V: [E] bypass end + pilot line to the regulator (1/4&quot; x 3 m = 1e-4) | p0: [E] all start at tank pressure ;
 node Pn2 V=1.5e-4 p0=0 # V: [E] bypass end + pilot line to the regulator (1/4&quot; x 3 m = 1e-4) | p0: [E] all start at tank pressure ;
-node R V=2.5e-3 Kwall=3e9 p0=0 # V: [E] return gallery + return hose to cooler and filter, 1.5&quot; x 2 m = 2.3e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], section 3: 0.7-1.2 GPa | p0: [E] all start at tank pressure ;
+node R V=2.5e-3 Kwall=3e9 p0=0 # V: [E] return gallery + return hose to cooler and filter, 1.5&quot; x 2 m = 2.3e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], typically 0.7-1.2 GPa with hoses | p0: [E] all start at tank pressure ;
 node bmA V=5e-5 p0=0 # V: [E] gallery between the boom spool and the holding valve | p0: [E] all start at tank pressure ;
 node bmH V=5e-5 p0=0 # V: [E] valve work-port gallery | p0: [E] all start at tank pressure ;
 node bmB V=5e-5 p0=0 # V: [E] valve work-port gallery | p0: [E] all start at tank pressure ;
@@ -157,68 +163,68 @@ node arA V=5e-5 p0=0 # V: [E] valve work-port gallery | p0: [E] all start at tan
 node arB V=5e-5 p0=0 # V: [E] valve work-port gallery | p0: [E] all start at tank pressure ;
 node bkA V=5e-5 p0=0 # V: [E] valve work-port gallery | p0: [E] all start at tank pressure ;
 node bkB V=5e-5 p0=0 # V: [E] valve work-port gallery | p0: [E] all start at tank pressure ;
-node bmC V=2.0e-3 Kwall=3e9 p0=0 # V: [E] boom line, 1&quot; x 3 m = 1.5e-3 (section 3: 1.5 L), plus the branches to the two cylinders, 2 x 0.25e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], section 3: 0.7-1.2 GPa | p0: [E] all start at tank pressure ;
-node bmR V=2.0e-3 Kwall=3e9 p0=0 # V: [E] boom line, 1&quot; x 3 m = 1.5e-3 (section 3: 1.5 L), plus the branches to the two cylinders, 2 x 0.25e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], section 3: 0.7-1.2 GPa | p0: [E] all start at tank pressure ;
-node arAc V=3.5e-3 Kwall=3e9 p0=0 # V: [E] arm line along the boom, section 3: 3-4 L | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], section 3: 0.7-1.2 GPa | p0: [E] all start at tank pressure ;
-node arBc V=3.5e-3 Kwall=3e9 p0=0 # V: [E] arm line along the boom, section 3: 3-4 L | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], section 3: 0.7-1.2 GPa | p0: [E] all start at tank pressure ;
-node bkAc V=4.0e-3 Kwall=3e9 p0=0 # V: [E] bucket line along boom and arm, 1&quot; x 8 m = 4.05e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], section 3: 0.7-1.2 GPa | p0: [E] all start at tank pressure ;
-node bkBc V=4.0e-3 Kwall=3e9 p0=0 # V: [E] bucket line along boom and arm, 1&quot; x 8 m = 4.05e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], section 3: 0.7-1.2 GPa | p0: [E] all start at tank pressure ;
-node swA V=0.5e-3 Kwall=3e9 p0=0 # V: [E] valve port + 3/4&quot; x 1.5 m hose (0.43e-3) to the swing motor | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], section 3: 0.7-1.2 GPa | p0: [E] all start at tank pressure ;
-node swB V=0.5e-3 Kwall=3e9 p0=0 # V: [E] valve port + 3/4&quot; x 1.5 m hose (0.43e-3) to the swing motor | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], section 3: 0.7-1.2 GPa | p0: [E] all start at tank pressure ;
+node bmC V=2.0e-3 Kwall=3e9 p0=0 # V: [E] boom line, 1&quot; x 3 m = 1.5e-3, plus the branches to the two cylinders, 2 x 0.25e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], typically 0.7-1.2 GPa with hoses | p0: [E] all start at tank pressure ;
+node bmR V=2.0e-3 Kwall=3e9 p0=0 # V: [E] boom line, 1&quot; x 3 m = 1.5e-3, plus the branches to the two cylinders, 2 x 0.25e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], typically 0.7-1.2 GPa with hoses | p0: [E] all start at tank pressure ;
+node arAc V=3.5e-3 Kwall=3e9 p0=0 # V: [E] arm line along the boom, typically 3-4 L | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], typically 0.7-1.2 GPa with hoses | p0: [E] all start at tank pressure ;
+node arBc V=3.5e-3 Kwall=3e9 p0=0 # V: [E] arm line along the boom, typically 3-4 L | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], typically 0.7-1.2 GPa with hoses | p0: [E] all start at tank pressure ;
+node bkAc V=4.0e-3 Kwall=3e9 p0=0 # V: [E] bucket line along boom and arm, 1&quot; x 8 m = 4.05e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], typically 0.7-1.2 GPa with hoses | p0: [E] all start at tank pressure ;
+node bkBc V=4.0e-3 Kwall=3e9 p0=0 # V: [E] bucket line along boom and arm, 1&quot; x 8 m = 4.05e-3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], typically 0.7-1.2 GPa with hoses | p0: [E] all start at tank pressure ;
+node swA V=0.5e-3 Kwall=3e9 p0=0 # V: [E] valve port + 3/4&quot; x 1.5 m hose (0.43e-3) to the swing motor | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], typically 0.7-1.2 GPa with hoses | p0: [E] all start at tank pressure ;
+node swB V=0.5e-3 Kwall=3e9 p0=0 # V: [E] valve port + 3/4&quot; x 1.5 m hose (0.43e-3) to the swing motor | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], typically 0.7-1.2 GPa with hoses | p0: [E] all start at tank pressure ;
 ;
 # ---- main pumps H1, H2: variable axial piston pumps with regulators --------------------- ;
 # Qmax = 112e-6 * 209.44/(2 pi) = 3.73e-3 m^3/s = 224 L/min a pump [D] (PC200-8: 439 L/min ;
-# total). The two share 100 kW of hydraulic power: with cross= the other pump&apos;s delivery ;
-# the regulator holds (p1 + p2)/2 Qi = 50 kW (section 4). nfc= is the negacon pilot ;
-# (Pn1, Pn2): full flow up to 0.8 MPa, falling linearly to 15 % at 3.0 MPa. No pressure ;
-# cut-off (pcut stays 0). ;
-varpump H1 in=T out=G1 Dmax=112e-6 Dmin=11.2e-6 speed=209.44 etav=0.95 prated=34.3e6 tau=0.05 power=50e3 cross=G2 nfc=Pn1 nfc_table=[0:1, 0.8e6:1, 3.0e6:0.15] # Dmax: [S] Komatsu PC200-8, 2 x 112 cm^3/rev (parameters.md section 2) | Dmin: [E] 10 % standby stop | speed: [S] 2000 rpm, PC200-8: 110 kW at 2000 rpm, pumps on the engine | etav: [E] at prated and Dmax, section 3: 0.93-0.97 | prated: [D] the main relief&apos;s full-flow pressure | tau: [E] displacement response | pcut: [E] no pressure cut-off | power: [D] half of 100 kW, about 90 % of the PC200-8&apos;s 110 kW less the pilot pump and fan [E] | nfc_table: [E] section 4: full flow up to 0.8 MPa, falling linearly to 15 % at 3.0 MPa ;
-varpump H2 in=T out=G2 Dmax=112e-6 Dmin=11.2e-6 speed=209.44 etav=0.95 prated=34.3e6 tau=0.05 power=50e3 cross=G1 nfc=Pn2 nfc_table=[0:1, 0.8e6:1, 3.0e6:0.15] # Dmax: [S] Komatsu PC200-8, 2 x 112 cm^3/rev (parameters.md section 2) | Dmin: [E] 10 % standby stop | speed: [S] 2000 rpm, PC200-8: 110 kW at 2000 rpm, pumps on the engine | etav: [E] at prated and Dmax, section 3: 0.93-0.97 | prated: [D] the main relief&apos;s full-flow pressure | tau: [E] displacement response | pcut: [E] no pressure cut-off | power: [D] half of 100 kW, about 90 % of the PC200-8&apos;s 110 kW less the pilot pump and fan [E] | nfc_table: [E] section 4: full flow up to 0.8 MPa, falling linearly to 15 % at 3.0 MPa ;
+# total). The two share 100 kW of hydraulic power: with cross= the other pump&apos;s delivery the ;
+# regulator holds (p1 + p2)/2 Qi = 50 kW (horsepower control with cross-sensing, as in the ;
+# technical manual TM 5-3805-281-24-1). nfc= is the negacon pilot (Pn1, Pn2): full flow up to ;
+# 0.8 MPa, falling linearly to 15 % at 3.0 MPa. No pressure cut-off (pcut stays 0). ;
+varpump H1 in=T out=G1 Dmax=112e-6 Dmin=11.2e-6 speed=209.44 etav=0.95 prated=34.3e6 tau=0.05 power=50e3 cross=G2 nfc=Pn1 nfc_table=[0:1, 0.8e6:1, 3.0e6:0.15] # Dmax: [S] Komatsu PC200-8, 2 x 112 cm^3/rev (Komatsu PC200-8 manual, p. 6) | Dmin: [E] 10 % standby stop | speed: [S] 2000 rpm, PC200-8: 110 kW at 2000 rpm, pumps on the engine | etav: [E] at prated and Dmax, typically 0.93-0.97 | prated: [D] the main relief&apos;s full-flow pressure | tau: [E] displacement response | pcut: [E] no pressure cut-off | power: [D] half of 100 kW, about 90 % of the PC200-8&apos;s 110 kW less the pilot pump and fan [E] | nfc_table: [E] negative flow control as on excavators: full flow up to 0.8 MPa, falling linearly to 15 % at 3.0 MPa ;
+varpump H2 in=T out=G2 Dmax=112e-6 Dmin=11.2e-6 speed=209.44 etav=0.95 prated=34.3e6 tau=0.05 power=50e3 cross=G1 nfc=Pn2 nfc_table=[0:1, 0.8e6:1, 3.0e6:0.15] # Dmax: [S] Komatsu PC200-8, 2 x 112 cm^3/rev (Komatsu PC200-8 manual, p. 6) | Dmin: [E] 10 % standby stop | speed: [S] 2000 rpm, PC200-8: 110 kW at 2000 rpm, pumps on the engine | etav: [E] at prated and Dmax, typically 0.93-0.97 | prated: [D] the main relief&apos;s full-flow pressure | tau: [E] displacement response | pcut: [E] no pressure cut-off | power: [D] half of 100 kW, about 90 % of the PC200-8&apos;s 110 kW less the pilot pump and fan [E] | nfc_table: [E] negative flow control as on excavators: full flow up to 0.8 MPa, falling linearly to 15 % at 3.0 MPa ;
 ;
 # ---- main reliefs KP1, KP2, one a pump gallery ------------------------------------------ ;
 # pfull is the setting at rated flow. amax passes Qmax at pfull: ;
 # 3.73e-3/(0.62 sqrt(2 * 34.3e6/870)) = 2.14e-5, rounded up. ;
-relief KP1 in=G1 out=R pcrack=32.3e6 pfull=34.3e6 amax=2.2e-5 Cd=0.62 # pcrack: [E] 2 MPa override, section 3: 1-3 MPa | pfull: [S] Kobelco SK200-6 main relief 34.3 MPa (section 2), the setting at rated flow | amax: [D] Qmax at pfull, 3.73e-3/(0.62 sqrt(2 * 34.3e6/870)) = 2.14e-5 | Cd: [S] Wolfram PressureReliefValve (section 3) ;
-relief KP2 in=G2 out=R pcrack=32.3e6 pfull=34.3e6 amax=2.2e-5 Cd=0.62 # pcrack: [E] 2 MPa override, section 3: 1-3 MPa | pfull: [S] Kobelco SK200-6 main relief 34.3 MPa (section 2), the setting at rated flow | amax: [D] Qmax at pfull, 3.73e-3/(0.62 sqrt(2 * 34.3e6/870)) = 2.14e-5 | Cd: [S] Wolfram PressureReliefValve (section 3) ;
+relief KP1 in=G1 out=R pcrack=32.3e6 pfull=34.3e6 amax=2.2e-5 Cd=0.62 # pcrack: [E] 2 MPa override, typically 1-3 MPa | pfull: [S] Kobelco SK200-6 main relief 34.3 MPa (its pump and regulator description), the setting at rated flow | amax: [D] Qmax at pfull, 3.73e-3/(0.62 sqrt(2 * 34.3e6/870)) = 2.14e-5 | Cd: [S] Wolfram PressureReliefValve ;
+relief KP2 in=G2 out=R pcrack=32.3e6 pfull=34.3e6 amax=2.2e-5 Cd=0.62 # pcrack: [E] 2 MPa override, typically 1-3 MPa | pfull: [S] Kobelco SK200-6 main relief 34.3 MPa (its pump and regulator description), the setting at rated flow | amax: [D] Qmax at pfull, 3.73e-3/(0.62 sqrt(2 * 34.3e6/870)) = 2.14e-5 | Cd: [S] Wolfram PressureReliefValve ;
 ;
 # ---- negative flow control: negacon orifice + low-pressure relief a pump ------------------- ;
-# NC area: in neutral Pn = pR + rho/2 (Q/(Cd An))^2 (section 4) and Q = Qmax nfc_table(Pn) - ;
-# leakage meet at Pn = 2.91 MPa, 18 % of Qmax (40 L/min), near the low end of nfc_table, on ;
-# its slope: the table gives 0.183, Q = 0.183 x 3.73e-3 - 1.6e-5 = 6.67e-4 m^3/s, pR = 0.344 ;
-# MPa from KR with both pumps&apos; 1.33e-3 m^3/s, and 0.344e6 + 435 (6.67e-4/(0.62 x 14e-6))^2 = ;
-# 2.91e6 Pa [D]. LR amax: Qmax less the orifice&apos;s 8.3e-4 m^3/s at 4 MPa, ;
-# 2.9e-3/(0.62 sqrt(2 * 4e6/870)) = 4.9e-5 [D]. ;
-orifice NC1 in=Pn1 out=R area=14e-6 Cd=0.62 # area: [D] the neutral flow, 18 % of Qmax on the slope of nfc_table, meets the orifice law at Pn = 2.91 MPa (section 4) | Cd: [S] as KP1 ;
-orifice NC2 in=Pn2 out=R area=14e-6 Cd=0.62 # area: [D] the neutral flow, 18 % of Qmax on the slope of nfc_table, meets the orifice law at Pn = 2.91 MPa (section 4) | Cd: [S] as KP1 ;
-relief LR1 in=Pn1 out=R pcrack=3.5e6 pfull=4.0e6 amax=5e-5 # pcrack, pfull: [E] section 4: capped at 2.5-4 MPa | amax: [D] Qmax less the orifice&apos;s 8.3e-4 m^3/s at 4 MPa, 2.9e-3/(0.62 sqrt(2 * 4e6/870)) = 4.9e-5 ;
-relief LR2 in=Pn2 out=R pcrack=3.5e6 pfull=4.0e6 amax=5e-5 # pcrack, pfull: [E] section 4: capped at 2.5-4 MPa | amax: [D] Qmax less the orifice&apos;s 8.3e-4 m^3/s at 4 MPa, 2.9e-3/(0.62 sqrt(2 * 4e6/870)) = 4.9e-5 ;
+# NC area: in neutral the negacon orifice&apos;s Pn = pR + rho/2 (Q/(Cd An))^2 and Q = Qmax ;
+# nfc_table(Pn) - leakage meet at Pn = 2.91 MPa, 18 % of Qmax (40 L/min), near the low end ;
+# of nfc_table, on its slope: the table gives 0.183, Q = 0.183 x 3.73e-3 - 1.6e-5 = ;
+# 6.67e-4 m^3/s, pR = 0.344 MPa from KR with both pumps&apos; 1.33e-3 m^3/s, and 0.344e6 + 435 ;
+# (6.67e-4/(0.62 x 14e-6))^2 = 2.91e6 Pa [D]. LR amax: Qmax less the orifice&apos;s 8.3e-4 ;
+# m^3/s at 4 MPa, 2.9e-3/(0.62 sqrt(2 * 4e6/870)) = 4.9e-5 [D]. ;
+orifice NC1 in=Pn1 out=R area=14e-6 Cd=0.62 # area: [D] the neutral flow, 18 % of Qmax on the slope of nfc_table, meets the orifice law at Pn = 2.91 MPa | Cd: [S] as KP1 ;
+orifice NC2 in=Pn2 out=R area=14e-6 Cd=0.62 # area: [D] the neutral flow, 18 % of Qmax on the slope of nfc_table, meets the orifice law at Pn = 2.91 MPa | Cd: [S] as KP1 ;
+relief LR1 in=Pn1 out=R pcrack=3.5e6 pfull=4.0e6 amax=5e-5 # pcrack, pfull: [E] negacon pilot typically capped at 2.5-4 MPa | amax: [D] Qmax less the orifice&apos;s 8.3e-4 m^3/s at 4 MPa, 2.9e-3/(0.62 sqrt(2 * 4e6/870)) = 4.9e-5 ;
+relief LR2 in=Pn2 out=R pcrack=3.5e6 pfull=4.0e6 amax=5e-5 # pcrack, pfull: [E] negacon pilot typically capped at 2.5-4 MPa | amax: [D] Qmax less the orifice&apos;s 8.3e-4 m^3/s at 4 MPa, 2.9e-3/(0.62 sqrt(2 * 4e6/870)) = 4.9e-5 ;
 ;
 # ---- return line back pressure KR (cooler / filter bypass check) ------------------------- ;
 # It keeps R above tank so that make-up valves can fill a cavitating line. ;
 check KR in=R out=T pcrack=0.3e6 prange=0.2e6 amax=4e-4 # pcrack, prange: [E] a typical return check | amax: [D] both pumps&apos; 7.5e-3 m^3/s at 0.5 MPa needs 3.6e-4 ;
 ;
 # ---- main control valve sections ------------------------------------------------------------ ;
-# One spool design for the four [E] section 3: the outlet edges open first (less overlap ;
-# than the inlet edges), the bypass is closed after 5-8 mm of the 9-12 mm stroke. The load ;
-# checks keep the engine defaults. Metering areas at full stroke [E], inside section 3&apos;s ;
-# P-&gt;A 80-200, A-&gt;T 150-300 mm^2: ;
+# One spool design for the four, typical of a 20 t main valve [E]: the outlet edges open ;
+# first (less overlap than the inlet edges), the bypass is closed after 5-8 mm of the ;
+# 9-12 mm stroke. The load checks keep the engine defaults. Metering areas at full stroke ;
+# [E], inside the typical P-&gt;A 80-200, A-&gt;T 150-300 mm^2: ;
 #   Vbucket PA 150e-6, PB 120e-6, AT 250e-6 (cap out is 2x rod flow), BT 150e-6 ;
 #   Vboom   PA 200e-6 (boom up takes the whole pump: 3.73e-3 m^3/s at 0.39 MPa), ;
 #           PB 100e-6, AT 250e-6 (boom down meters the loaded cap side), BT 150e-6 ;
 #   Vswing  PA 100e-6, PB 100e-6, AT 150e-6, BT 150e-6 ;
 #   Varm    PA 180e-6, PB 180e-6, AT 300e-6, BT 200e-6 ;
-section Vbucket P=G1 T=R A=bkA B=bkB C=G1 D=N1 stroke=10e-3 tau=0.03 Cd=0.62 amax_PA=150e-6 h0_PA=2.0e-3 amax_PB=120e-6 h0_PB=2.0e-3 amax_AT=250e-6 h0_AT=1.5e-3 amax_BT=150e-6 h0_BT=1.5e-3 amax_CD=200e-6 close_CD=6.5e-3 drive=bucket # stroke: [E] section 3: 9-12 mm | tau: [E] pilot-operated spool | Cd: [S] as KP1 | amax_PA, amax_PB, amax_AT, amax_BT: [E] metering areas at full stroke, section 3: P-&gt;A 80-200, A-&gt;T 150-300 mm^2 | h0_PA, h0_PB: [E] inlet overlap, section 3 | h0_AT, h0_BT: [E] outlet overlap (outlet opens first), section 3 | amax_CD: [E] bypass in neutral, section 3: 100-250 mm^2 | close_CD: [E] closed after 5-8 mm, section 3 | chk_pcrack, chk_prange, chk_amax: [E] load checks: engine defaults ;
-section Vboom P=G1 T=R A=bmA B=bmB C=N1 D=Pn1 stroke=10e-3 tau=0.03 Cd=0.62 amax_PA=200e-6 h0_PA=2.0e-3 amax_PB=100e-6 h0_PB=2.0e-3 amax_AT=250e-6 h0_AT=1.5e-3 amax_BT=150e-6 h0_BT=1.5e-3 amax_CD=200e-6 close_CD=6.5e-3 drive=boomL # stroke: [E] section 3: 9-12 mm | tau: [E] pilot-operated spool | Cd: [S] as KP1 | amax_PA, amax_PB, amax_AT, amax_BT: [E] metering areas at full stroke, section 3: P-&gt;A 80-200, A-&gt;T 150-300 mm^2 | h0_PA, h0_PB: [E] inlet overlap, section 3 | h0_AT, h0_BT: [E] outlet overlap (outlet opens first), section 3 | amax_CD: [E] bypass in neutral, section 3: 100-250 mm^2 | close_CD: [E] closed after 5-8 mm, section 3 | chk_pcrack, chk_prange, chk_amax: [E] load checks: engine defaults ;
-section Vswing P=G2 T=R A=swA B=swB C=G2 D=N2 stroke=10e-3 tau=0.03 Cd=0.62 amax_PA=100e-6 h0_PA=2.0e-3 amax_PB=100e-6 h0_PB=2.0e-3 amax_AT=150e-6 h0_AT=1.5e-3 amax_BT=150e-6 h0_BT=1.5e-3 amax_CD=200e-6 close_CD=6.5e-3 drive=swing # stroke: [E] section 3: 9-12 mm | tau: [E] pilot-operated spool | Cd: [S] as KP1 | amax_PA, amax_PB, amax_AT, amax_BT: [E] metering areas at full stroke, section 3: P-&gt;A 80-200, A-&gt;T 150-300 mm^2 | h0_PA, h0_PB: [E] inlet overlap, section 3 | h0_AT, h0_BT: [E] outlet overlap (outlet opens first), section 3 | amax_CD: [E] bypass in neutral, section 3: 100-250 mm^2 | close_CD: [E] closed after 5-8 mm, section 3 | chk_pcrack, chk_prange, chk_amax: [E] load checks: engine defaults ;
-section Varm P=G2 T=R A=arA B=arB C=N2 D=Pn2 stroke=10e-3 tau=0.03 Cd=0.62 amax_PA=180e-6 h0_PA=2.0e-3 amax_PB=180e-6 h0_PB=2.0e-3 amax_AT=300e-6 h0_AT=1.5e-3 amax_BT=200e-6 h0_BT=1.5e-3 amax_CD=200e-6 close_CD=6.5e-3 drive=arm # stroke: [E] section 3: 9-12 mm | tau: [E] pilot-operated spool | Cd: [S] as KP1 | amax_PA, amax_PB, amax_AT, amax_BT: [E] metering areas at full stroke, section 3: P-&gt;A 80-200, A-&gt;T 150-300 mm^2 | h0_PA, h0_PB: [E] inlet overlap, section 3 | h0_AT, h0_BT: [E] outlet overlap (outlet opens first), section 3 | amax_CD: [E] bypass in neutral, section 3: 100-250 mm^2 | close_CD: [E] closed after 5-8 mm, section 3 | chk_pcrack, chk_prange, chk_amax: [E] load checks: engine defaults ;
+section Vbucket P=G1 T=R A=bkA B=bkB C=G1 D=N1 stroke=10e-3 tau=0.03 Cd=0.62 amax_PA=150e-6 h0_PA=2.0e-3 amax_PB=120e-6 h0_PB=2.0e-3 amax_AT=250e-6 h0_AT=1.5e-3 amax_BT=150e-6 h0_BT=1.5e-3 amax_CD=200e-6 close_CD=6.5e-3 drive=bucket # stroke: [E] typically 9-12 mm | tau: [E] pilot-operated spool | Cd: [S] as KP1 | amax_PA, amax_PB, amax_AT, amax_BT: [E] metering areas at full stroke, typically P-&gt;A 80-200, A-&gt;T 150-300 mm^2 | h0_PA, h0_PB: [E] inlet overlap | h0_AT, h0_BT: [E] outlet overlap (outlet opens first) | amax_CD: [E] bypass in neutral, typically 100-250 mm^2 | close_CD: [E] typically closed after 5-8 mm | chk_pcrack, chk_prange, chk_amax: [E] load checks: engine defaults ;
+section Vboom P=G1 T=R A=bmA B=bmB C=N1 D=Pn1 stroke=10e-3 tau=0.03 Cd=0.62 amax_PA=200e-6 h0_PA=2.0e-3 amax_PB=100e-6 h0_PB=2.0e-3 amax_AT=250e-6 h0_AT=1.5e-3 amax_BT=150e-6 h0_BT=1.5e-3 amax_CD=200e-6 close_CD=6.5e-3 drive=boomL # stroke: [E] typically 9-12 mm | tau: [E] pilot-operated spool | Cd: [S] as KP1 | amax_PA, amax_PB, amax_AT, amax_BT: [E] metering areas at full stroke, typically P-&gt;A 80-200, A-&gt;T 150-300 mm^2 | h0_PA, h0_PB: [E] inlet overlap | h0_AT, h0_BT: [E] outlet overlap (outlet opens first) | amax_CD: [E] bypass in neutral, typically 100-250 mm^2 | close_CD: [E] typically closed after 5-8 mm | chk_pcrack, chk_prange, chk_amax: [E] load checks: engine defaults ;
+section Vswing P=G2 T=R A=swA B=swB C=G2 D=N2 stroke=10e-3 tau=0.03 Cd=0.62 amax_PA=100e-6 h0_PA=2.0e-3 amax_PB=100e-6 h0_PB=2.0e-3 amax_AT=150e-6 h0_AT=1.5e-3 amax_BT=150e-6 h0_BT=1.5e-3 amax_CD=200e-6 close_CD=6.5e-3 drive=swing # stroke: [E] typically 9-12 mm | tau: [E] pilot-operated spool | Cd: [S] as KP1 | amax_PA, amax_PB, amax_AT, amax_BT: [E] metering areas at full stroke, typically P-&gt;A 80-200, A-&gt;T 150-300 mm^2 | h0_PA, h0_PB: [E] inlet overlap | h0_AT, h0_BT: [E] outlet overlap (outlet opens first) | amax_CD: [E] bypass in neutral, typically 100-250 mm^2 | close_CD: [E] typically closed after 5-8 mm | chk_pcrack, chk_prange, chk_amax: [E] load checks: engine defaults ;
+section Varm P=G2 T=R A=arA B=arB C=N2 D=Pn2 stroke=10e-3 tau=0.03 Cd=0.62 amax_PA=180e-6 h0_PA=2.0e-3 amax_PB=180e-6 h0_PB=2.0e-3 amax_AT=300e-6 h0_AT=1.5e-3 amax_BT=200e-6 h0_BT=1.5e-3 amax_CD=200e-6 close_CD=6.5e-3 drive=arm # stroke: [E] typically 9-12 mm | tau: [E] pilot-operated spool | Cd: [S] as KP1 | amax_PA, amax_PB, amax_AT, amax_BT: [E] metering areas at full stroke, typically P-&gt;A 80-200, A-&gt;T 150-300 mm^2 | h0_PA, h0_PB: [E] inlet overlap | h0_AT, h0_BT: [E] outlet overlap (outlet opens first) | amax_CD: [E] bypass in neutral, typically 100-250 mm^2 | close_CD: [E] typically closed after 5-8 mm | chk_pcrack, chk_prange, chk_amax: [E] load checks: engine defaults ;
 ;
 # ---- boom holding valve HVbm (cap side, in the valve block) ---------------------------------- ;
 # Pilot-operated check: free flow bmA -&gt; bmH raises the boom, the reverse path opens on ;
 # the rod-side pressure bmB (the real valve takes the boom-down pilot pressure, 3.9-4.9 ;
-# MPa, section 2 pilot pressures, which rises together with bmB here). A 15 MPa holding ;
-# pressure adds 1.5 MPa to the pilot pressure needed (ratio 10). Its leakage, 0.03 L/min ;
-# at 10 MPa: 0.62 * 5e-9 * sqrt(2 * 10e6/870) = 4.7e-7 m^3/s. ;
-holding HVbm in=bmA out=bmH pilot=bmB amax=2e-4 pcrack=0.2e6 prange=0.3e6 ratio=10 ppilot=0.5e6 pprange=1.0e6 leak=5e-9 # amax: [D] boom lowering at 0.2 m/s [E] returns 2 x 1.131e-2 x 0.2 = 4.5e-3 m^3/s, which passes 2e-4 m^2 with 0.6 MPa | pcrack, prange: [E] free-flow check | ratio: [E] pilot/seat area | ppilot, pprange: [E] | leak: [D] 0.03 L/min at 10 MPa, under section 3&apos;s drift limit of 0.05 L/min ;
+# MPa on the CAT 320D3 and Kobelco SK200-6, which rises together with bmB here). A 15 MPa ;
+# holding pressure adds 1.5 MPa to the pilot pressure needed (ratio 10). Its leakage, ;
+# 0.03 L/min at 10 MPa: 0.62 * 5e-9 * sqrt(2 * 10e6/870) = 4.7e-7 m^3/s. ;
+holding HVbm in=bmA out=bmH pilot=bmB amax=2e-4 pcrack=0.2e6 prange=0.3e6 ratio=10 ppilot=0.5e6 pprange=1.0e6 leak=5e-9 # amax: [D] boom lowering at 0.2 m/s [E] returns 2 x 1.131e-2 x 0.2 = 4.5e-3 m^3/s, which passes 2e-4 m^2 with 0.6 MPa | pcrack, prange: [E] free-flow check | ratio: [E] pilot/seat area | ppilot, pprange: [E] | leak: [D] 0.03 L/min at 10 MPa, under the 0.05 L/min that a boom drift of 10 mm in 5 min allows ;
 ;
 # ---- port reliefs with make-up (overload), at the valve work ports ---------------------------- ;
 # A port relief must pass the largest flow the load can drive out of its line: the boom ;
@@ -226,12 +232,12 @@ holding HVbm in=bmA out=bmH pilot=bmB amax=2e-4 pcrack=0.2e6 prange=0.3e6 ratio=
 # (475 L/min) at pfull: 7.9e-3/(0.62 sqrt(2 * 38e6/870)) = 4.3e-5, rounded up (2e-5, sized ;
 # for 200 L/min, let such a line reach 52 MPa). The make-up check passes 300 L/min at ;
 # 0.3 MPa: 5e-3/(0.62 * 26.3) = 3.1e-4. ;
-overload ORbmA port=bmH tank=R pcrack=36.0e6 pfull=38.0e6 amax=5e-5 mk_pcrack=0.02e6 mk_prange=0.05e6 mk_amax=3e-4 # pcrack, pfull: [E] section 2: 36-39 MPa, above the 34.3 MPa main relief | amax: [D] the boom falling under its own weight, 7.9e-3 m^3/s at pfull: 4.3e-5, rounded up | mk_pcrack, mk_prange: [E] | mk_amax: [D] 300 L/min [E] make-up at 0.3 MPa, 5e-3/(0.62 * 26.3) = 3.1e-4 ;
-overload ORbmB port=bmB tank=R pcrack=36.0e6 pfull=38.0e6 amax=5e-5 mk_pcrack=0.02e6 mk_prange=0.05e6 mk_amax=3e-4 # pcrack, pfull: [E] section 2: 36-39 MPa, above the 34.3 MPa main relief | amax: [D] the boom falling under its own weight, 7.9e-3 m^3/s at pfull: 4.3e-5, rounded up | mk_pcrack, mk_prange: [E] | mk_amax: [D] 300 L/min [E] make-up at 0.3 MPa, 5e-3/(0.62 * 26.3) = 3.1e-4 ;
-overload ORarA port=arA tank=R pcrack=36.0e6 pfull=38.0e6 amax=5e-5 mk_pcrack=0.02e6 mk_prange=0.05e6 mk_amax=3e-4 # pcrack, pfull: [E] section 2: 36-39 MPa, above the 34.3 MPa main relief | amax: [D] the boom falling under its own weight, 7.9e-3 m^3/s at pfull: 4.3e-5, rounded up | mk_pcrack, mk_prange: [E] | mk_amax: [D] 300 L/min [E] make-up at 0.3 MPa, 5e-3/(0.62 * 26.3) = 3.1e-4 ;
-overload ORarB port=arB tank=R pcrack=36.0e6 pfull=38.0e6 amax=5e-5 mk_pcrack=0.02e6 mk_prange=0.05e6 mk_amax=3e-4 # pcrack, pfull: [E] section 2: 36-39 MPa, above the 34.3 MPa main relief | amax: [D] the boom falling under its own weight, 7.9e-3 m^3/s at pfull: 4.3e-5, rounded up | mk_pcrack, mk_prange: [E] | mk_amax: [D] 300 L/min [E] make-up at 0.3 MPa, 5e-3/(0.62 * 26.3) = 3.1e-4 ;
-overload ORbkA port=bkA tank=R pcrack=36.0e6 pfull=38.0e6 amax=5e-5 mk_pcrack=0.02e6 mk_prange=0.05e6 mk_amax=3e-4 # pcrack, pfull: [E] section 2: 36-39 MPa, above the 34.3 MPa main relief | amax: [D] the boom falling under its own weight, 7.9e-3 m^3/s at pfull: 4.3e-5, rounded up | mk_pcrack, mk_prange: [E] | mk_amax: [D] 300 L/min [E] make-up at 0.3 MPa, 5e-3/(0.62 * 26.3) = 3.1e-4 ;
-overload ORbkB port=bkB tank=R pcrack=36.0e6 pfull=38.0e6 amax=5e-5 mk_pcrack=0.02e6 mk_prange=0.05e6 mk_amax=3e-4 # pcrack, pfull: [E] section 2: 36-39 MPa, above the 34.3 MPa main relief | amax: [D] the boom falling under its own weight, 7.9e-3 m^3/s at pfull: 4.3e-5, rounded up | mk_pcrack, mk_prange: [E] | mk_amax: [D] 300 L/min [E] make-up at 0.3 MPa, 5e-3/(0.62 * 26.3) = 3.1e-4 ;
+overload ORbmA port=bmH tank=R pcrack=36.0e6 pfull=38.0e6 amax=5e-5 mk_pcrack=0.02e6 mk_prange=0.05e6 mk_amax=3e-4 # pcrack, pfull: [E] port reliefs typically 36-39 MPa, above the 34.3 MPa main relief | amax: [D] the boom falling under its own weight, 7.9e-3 m^3/s at pfull: 4.3e-5, rounded up | mk_pcrack, mk_prange: [E] | mk_amax: [D] 300 L/min [E] make-up at 0.3 MPa, 5e-3/(0.62 * 26.3) = 3.1e-4 ;
+overload ORbmB port=bmB tank=R pcrack=36.0e6 pfull=38.0e6 amax=5e-5 mk_pcrack=0.02e6 mk_prange=0.05e6 mk_amax=3e-4 # pcrack, pfull: [E] port reliefs typically 36-39 MPa, above the 34.3 MPa main relief | amax: [D] the boom falling under its own weight, 7.9e-3 m^3/s at pfull: 4.3e-5, rounded up | mk_pcrack, mk_prange: [E] | mk_amax: [D] 300 L/min [E] make-up at 0.3 MPa, 5e-3/(0.62 * 26.3) = 3.1e-4 ;
+overload ORarA port=arA tank=R pcrack=36.0e6 pfull=38.0e6 amax=5e-5 mk_pcrack=0.02e6 mk_prange=0.05e6 mk_amax=3e-4 # pcrack, pfull: [E] port reliefs typically 36-39 MPa, above the 34.3 MPa main relief | amax: [D] the boom falling under its own weight, 7.9e-3 m^3/s at pfull: 4.3e-5, rounded up | mk_pcrack, mk_prange: [E] | mk_amax: [D] 300 L/min [E] make-up at 0.3 MPa, 5e-3/(0.62 * 26.3) = 3.1e-4 ;
+overload ORarB port=arB tank=R pcrack=36.0e6 pfull=38.0e6 amax=5e-5 mk_pcrack=0.02e6 mk_prange=0.05e6 mk_amax=3e-4 # pcrack, pfull: [E] port reliefs typically 36-39 MPa, above the 34.3 MPa main relief | amax: [D] the boom falling under its own weight, 7.9e-3 m^3/s at pfull: 4.3e-5, rounded up | mk_pcrack, mk_prange: [E] | mk_amax: [D] 300 L/min [E] make-up at 0.3 MPa, 5e-3/(0.62 * 26.3) = 3.1e-4 ;
+overload ORbkA port=bkA tank=R pcrack=36.0e6 pfull=38.0e6 amax=5e-5 mk_pcrack=0.02e6 mk_prange=0.05e6 mk_amax=3e-4 # pcrack, pfull: [E] port reliefs typically 36-39 MPa, above the 34.3 MPa main relief | amax: [D] the boom falling under its own weight, 7.9e-3 m^3/s at pfull: 4.3e-5, rounded up | mk_pcrack, mk_prange: [E] | mk_amax: [D] 300 L/min [E] make-up at 0.3 MPa, 5e-3/(0.62 * 26.3) = 3.1e-4 ;
+overload ORbkB port=bkB tank=R pcrack=36.0e6 pfull=38.0e6 amax=5e-5 mk_pcrack=0.02e6 mk_prange=0.05e6 mk_amax=3e-4 # pcrack, pfull: [E] port reliefs typically 36-39 MPa, above the 34.3 MPa main relief | amax: [D] the boom falling under its own weight, 7.9e-3 m^3/s at pfull: 4.3e-5, rounded up | mk_pcrack, mk_prange: [E] | mk_amax: [D] 300 L/min [E] make-up at 0.3 MPa, 5e-3/(0.62 * 26.3) = 3.1e-4 ;
 ;
 # ---- hose / pipe resistances between the valve ports and the actuators ----------------------- ;
 # Orifices of the same pressure drop as the line at full pump flow [D]: Darcy with ;
@@ -247,15 +253,15 @@ orifice LbkB in=bkB out=bkBc area=2.4e-4 Cd=0.62 # area: [D] the bucket line&apo
 ;
 # ---- cylinders -------------------------------------------------------------------------------- ;
 # Areas [D]: boom and bucket AA = 1.131e-2, AB = 5.64e-3 m^2, arm AA = 1.539e-2, ;
-# AB = 7.54e-3 m^2. fc from section 3&apos;s &quot;Coulomb 1-3 % of stall force&quot;: 2 % of AA, so ;
+# AB = 7.54e-3 m^2. fc from a Coulomb friction of 1-3 % of stall force [E]: 2 % of AA, so ;
 # fc (pA + pB) = 0.02 x stall force at pB = 0: 2.3e-4 N/Pa (120 mm), 3.1e-4 N/Pa (140 mm). ;
 # x0 is mid-stroke (MuJoCo sets it). Lmin is the pin-to-pin length fully retracted, from ;
 # the pin positions in mjcf/excavator20t.src.xml. The tendon limits there are the end ;
 # stops (kstop stays 0). ;
-cylinder boomL A=bmC B=bmR bore=0.120 rod=0.085 stroke=1.260 VdA=2.5e-4 VdB=2.0e-4 Fpre=20 fc=2.3e-4 Kbrk=1.2 vbrk=0.01 b=2e4 x0=0.60 Lmin=1.8724 # bore, stroke: [S] CAT 320D3 / CAT 320 (section 2): boom 2 x 120 mm, stroke 1.260 m | rod: [E] section 2: 85 mm | VdA, VdB: [E] about 20 mm of bore plus the port | Fpre, Kbrk, vbrk: [S] MathWorks excavator example (section 3) | fc: [D] 2 % of AA from section 3&apos;s &quot;Coulomb 1-3 % of stall force&quot; | b: [E] section 3: 5e3-5e4 | x0: [E] mid-stroke (MuJoCo sets it) | Lmin: [D] pin-to-pin length fully retracted, from the pin positions in mjcf/excavator20t.src.xml (closed length = stroke + 0.61 m [E]) ;
-cylinder boomR A=bmC B=bmR bore=0.120 rod=0.085 stroke=1.260 VdA=2.5e-4 VdB=2.0e-4 Fpre=20 fc=2.3e-4 Kbrk=1.2 vbrk=0.01 b=2e4 x0=0.60 Lmin=1.8724 # bore, stroke: [S] CAT 320D3 / CAT 320 (section 2): boom 2 x 120 mm, stroke 1.260 m | rod: [E] section 2: 85 mm | VdA, VdB: [E] about 20 mm of bore plus the port | Fpre, Kbrk, vbrk: [S] MathWorks excavator example (section 3) | fc: [D] 2 % of AA from section 3&apos;s &quot;Coulomb 1-3 % of stall force&quot; | b: [E] section 3: 5e3-5e4 | x0: [E] mid-stroke (MuJoCo sets it) | Lmin: [D] pin-to-pin length fully retracted, from the pin positions in mjcf/excavator20t.src.xml (closed length = stroke + 0.61 m [E]) ;
-cylinder arm A=arAc B=arBc bore=0.140 rod=0.100 stroke=1.504 VdA=3.5e-4 VdB=2.5e-4 Fpre=20 fc=3.1e-4 Kbrk=1.2 vbrk=0.01 b=2e4 x0=0.75 Lmin=2.0561 # bore, stroke: [S] CAT 320D3 / CAT 320 (section 2): stick (arm) 140 mm, stroke 1.504 m | rod: [E] section 2: 100 mm | VdA, VdB: [E] about 20 mm of bore plus the port | Fpre, Kbrk, vbrk: [S] MathWorks excavator example (section 3) | fc: [D] 2 % of AA from section 3&apos;s &quot;Coulomb 1-3 % of stall force&quot; | b: [E] section 3: 5e3-5e4 | x0: [E] mid-stroke (MuJoCo sets it) | Lmin: [D] pin-to-pin length fully retracted, from the pin positions in mjcf/excavator20t.src.xml (closed length = stroke + 0.55 m [E]) ;
-cylinder bucket A=bkAc B=bkBc bore=0.120 rod=0.085 stroke=1.104 VdA=2.5e-4 VdB=2.0e-4 Fpre=20 fc=2.3e-4 Kbrk=1.2 vbrk=0.01 b=2e4 x0=0.55 Lmin=1.6036 # bore, stroke: [S] CAT 320D3 / CAT 320 (section 2): bucket 120 mm, stroke 1.104 m | rod: [E] section 2: 85 mm | VdA, VdB: [E] about 20 mm of bore plus the port | Fpre, Kbrk, vbrk: [S] MathWorks excavator example (section 3) | fc: [D] 2 % of AA from section 3&apos;s &quot;Coulomb 1-3 % of stall force&quot; | b: [E] section 3: 5e3-5e4 | x0: [E] mid-stroke (MuJoCo sets it) | Lmin: [D] pin-to-pin length fully retracted, from the pin positions in mjcf/excavator20t.src.xml (closed length = stroke + 0.50 m [E]) ;
+cylinder boomL A=bmC B=bmR bore=0.120 rod=0.085 stroke=1.260 VdA=2.5e-4 VdB=2.0e-4 Fpre=20 fc=2.3e-4 Kbrk=1.2 vbrk=0.01 b=2e4 x0=0.60 Lmin=1.8724 # bore, stroke: [S] CAT 320D3 / CAT 320 specifications: boom 2 x 120 mm, stroke 1.260 m | rod: [E] not published, 85 mm | VdA, VdB: [E] about 20 mm of bore plus the port | Fpre, Kbrk, vbrk: [S] MathWorks excavator example | fc: [D] 2 % of AA from a Coulomb friction of 1-3 % of stall force [E] | b: [E] typically 5e3-5e4 for 20 t cylinders | x0: [E] mid-stroke (MuJoCo sets it) | Lmin: [D] pin-to-pin length fully retracted, from the pin positions in mjcf/excavator20t.src.xml (closed length = stroke + 0.61 m [E]) ;
+cylinder boomR A=bmC B=bmR bore=0.120 rod=0.085 stroke=1.260 VdA=2.5e-4 VdB=2.0e-4 Fpre=20 fc=2.3e-4 Kbrk=1.2 vbrk=0.01 b=2e4 x0=0.60 Lmin=1.8724 # bore, stroke: [S] CAT 320D3 / CAT 320 specifications: boom 2 x 120 mm, stroke 1.260 m | rod: [E] not published, 85 mm | VdA, VdB: [E] about 20 mm of bore plus the port | Fpre, Kbrk, vbrk: [S] MathWorks excavator example | fc: [D] 2 % of AA from a Coulomb friction of 1-3 % of stall force [E] | b: [E] typically 5e3-5e4 for 20 t cylinders | x0: [E] mid-stroke (MuJoCo sets it) | Lmin: [D] pin-to-pin length fully retracted, from the pin positions in mjcf/excavator20t.src.xml (closed length = stroke + 0.61 m [E]) ;
+cylinder arm A=arAc B=arBc bore=0.140 rod=0.100 stroke=1.504 VdA=3.5e-4 VdB=2.5e-4 Fpre=20 fc=3.1e-4 Kbrk=1.2 vbrk=0.01 b=2e4 x0=0.75 Lmin=2.0561 # bore, stroke: [S] CAT 320D3 / CAT 320 specifications: stick (arm) 140 mm, stroke 1.504 m | rod: [E] not published, 100 mm | VdA, VdB: [E] about 20 mm of bore plus the port | Fpre, Kbrk, vbrk: [S] MathWorks excavator example | fc: [D] 2 % of AA from a Coulomb friction of 1-3 % of stall force [E] | b: [E] typically 5e3-5e4 for 20 t cylinders | x0: [E] mid-stroke (MuJoCo sets it) | Lmin: [D] pin-to-pin length fully retracted, from the pin positions in mjcf/excavator20t.src.xml (closed length = stroke + 0.55 m [E]) ;
+cylinder bucket A=bkAc B=bkBc bore=0.120 rod=0.085 stroke=1.104 VdA=2.5e-4 VdB=2.0e-4 Fpre=20 fc=2.3e-4 Kbrk=1.2 vbrk=0.01 b=2e4 x0=0.55 Lmin=1.6036 # bore, stroke: [S] CAT 320D3 / CAT 320 specifications: bucket 120 mm, stroke 1.104 m | rod: [E] not published, 85 mm | VdA, VdB: [E] about 20 mm of bore plus the port | Fpre, Kbrk, vbrk: [S] MathWorks excavator example | fc: [D] 2 % of AA from a Coulomb friction of 1-3 % of stall force [E] | b: [E] typically 5e3-5e4 for 20 t cylinders | x0: [E] mid-stroke (MuJoCo sets it) | Lmin: [D] pin-to-pin length fully retracted, from the pin positions in mjcf/excavator20t.src.xml (closed length = stroke + 0.50 m [E]) ;
 ;
 # ---- swing motor with crossover reliefs and make-up checks ------------------------------------- ;
 # D and gear from published swing torque, relief and speed. Check: torque at 26.8 MPa ;
@@ -271,10 +277,10 @@ cylinder bucket A=bkAc B=bkBc bore=0.120 rod=0.085 stroke=1.104 VdA=2.5e-4 VdB=2
 #   undercarriage is free to counter-rotate (h sqrt(k/I) = 0.37, h c/I = 0.67), and with ;
 #   the machine on the ground (I = 1.2e5 kg m^2) damped at 0.3 of critical, 0.08 mrad of ;
 #   lost motion at the holding torque. ;
-motor swing A=swA B=swB C=T D=130e-6 gear=135 etahm=0.92 etav=0.97 prated=25e6 speed=180 kcase=1.3e-12 Vport=1e-4 spool=Vswing brake=1.5e5 brake_delay=5 brake_k=2e9 brake_c=1e7 # D, gear: [D] section 2: 130-150 cm^3/rev and 130-150 reduction, from published swing torque, relief and speed | etahm: [E] | etav: [E] at prated and speed | prated, speed: [E] where etav holds, speed = one pump&apos;s flow, 3.73e-3/130e-6 x 2 pi [D] | kcase: [D] 2 L/min case drain at 25 MPa, 3.33e-5/25e6 (section 3: 1-3 L/min) | Vport: [E] | spool, brake_delay: [S, qualitative] parking brake released while Vswing is commanded, engaged 5 s after it is back in neutral (excavator service manuals) | brake: [E] at the swing joint, holds the upper structure on a 15 deg slope with the front at mid reach | brake_k, brake_c: [D] stable as explicit forces at h = 1 ms down to the smallest swing inertia, 1.5e4 kg m^2, damped at 0.3 of critical on the ground ;
+motor swing A=swA B=swB C=T D=130e-6 gear=135 etahm=0.92 etav=0.97 prated=25e6 speed=180 kcase=1.3e-12 Vport=1e-4 spool=Vswing brake=1.5e5 brake_delay=5 brake_k=2e9 brake_c=1e7 # D, gear: [D] 130-150 cm^3/rev and 130-150 reduction, from published swing torque, relief and speed | etahm: [E] | etav: [E] at prated and speed | prated, speed: [E] where etav holds, speed = one pump&apos;s flow, 3.73e-3/130e-6 x 2 pi [D] | kcase: [D] 2 L/min case drain at 25 MPa, 3.33e-5/25e6 (typically 1-3 L/min) | Vport: [E] | spool, brake_delay: [S, qualitative] parking brake released while Vswing is commanded, engaged 5 s after it is back in neutral (excavator service manuals) | brake: [E] at the swing joint, holds the upper structure on a 15 deg slope with the front at mid reach | brake_k, brake_c: [D] stable as explicit forces at h = 1 ms down to the smallest swing inertia, 1.5e4 kg m^2, damped at 0.3 of critical on the ground ;
 # Crossover reliefs: they pass one pump&apos;s flow 3.73e-3 m^3/s at pfull. ;
-relief RswAB in=swA out=swB pcrack=25.0e6 pfull=26.8e6 amax=2.5e-5 Cd=0.62 # pcrack: [E] CAT 320D3: 25 MPa | pfull: [S] CAT 320 swing relief 26.8 MPa (section 2) | amax: [D] 3.73e-3 m^3/s at pfull, 3.73e-3/(0.62 sqrt(2 * 26.8e6/870)) = 2.43e-5 | Cd: [S] as KP1 ;
-relief RswBA in=swB out=swA pcrack=25.0e6 pfull=26.8e6 amax=2.5e-5 Cd=0.62 # pcrack: [E] CAT 320D3: 25 MPa | pfull: [S] CAT 320 swing relief 26.8 MPa (section 2) | amax: [D] 3.73e-3 m^3/s at pfull, 3.73e-3/(0.62 sqrt(2 * 26.8e6/870)) = 2.43e-5 | Cd: [S] as KP1 ;
+relief RswAB in=swA out=swB pcrack=25.0e6 pfull=26.8e6 amax=2.5e-5 Cd=0.62 # pcrack: [E] CAT 320D3: 25 MPa | pfull: [S] CAT 320 swing relief 26.8 MPa (its specifications) | amax: [D] 3.73e-3 m^3/s at pfull, 3.73e-3/(0.62 sqrt(2 * 26.8e6/870)) = 2.43e-5 | Cd: [S] as KP1 ;
+relief RswBA in=swB out=swA pcrack=25.0e6 pfull=26.8e6 amax=2.5e-5 Cd=0.62 # pcrack: [E] CAT 320D3: 25 MPa | pfull: [S] CAT 320 swing relief 26.8 MPa (its specifications) | amax: [D] 3.73e-3 m^3/s at pfull, 3.73e-3/(0.62 sqrt(2 * 26.8e6/870)) = 2.43e-5 | Cd: [S] as KP1 ;
 # Make-up checks from the return line into either port (a braking motor draws oil). ;
 check MKswA in=R out=swA pcrack=0.02e6 prange=0.05e6 amax=3e-4 # pcrack, prange, amax: [E] as the port valves&apos; make-up ;
 check MKswB in=R out=swB pcrack=0.02e6 prange=0.05e6 amax=3e-4 # pcrack, prange, amax: [E] as the port valves&apos; make-up ;"/>
@@ -290,7 +296,7 @@ check MKswB in=R out=swB pcrack=0.02e6 prange=0.05e6 amax=3e-4 # pcrack, prange,
 
   <default>
     <default class="excavator20t">
-      <!-- seed 2 assumption 3: passive revolute joints without friction -->
+      <!-- the co-simulation paper's assumption 3: passive revolute joints without friction -->
       <joint damping="0"/>
       <site group="4" size="0.04" rgba="0.9 0.1 0.1 1"/>
       <default class="visual">
@@ -346,7 +352,7 @@ check MKswB in=R out=swB pcrack=0.02e6 prange=0.05e6 amax=3e-4 # pcrack, prange,
     <geom name="ground" type="plane" size="0 0 0.05" material="ground" friction="0.5"/>
 
     <!-- ===================== undercarriage ===================== -->
-    <!-- Frame origin on the ground under the swing axis. Tracks [S] P2 (CAT 320): length
+    <!-- Frame origin on the ground under the swing axis. Tracks [S] (CAT 320): length
          4.45 m, idler-to-sprocket 3.65 m, gauge 2.38 m; shoes 0.6 m wide [E]. -->
     <body name="undercarriage" childclass="excavator20t">
       <freejoint name="undercarriage"/>
@@ -395,9 +401,9 @@ check MKswB in=R out=swB pcrack=0.02e6 prange=0.05e6 amax=3e-4 # pcrack, prange,
              brake is not part of the MJCF: it is the netlist motor's (parameters brake, spool),
              applied by the plugin through the swing actuator. -->
         <joint name="swing" axis="0 0 1" armature="270" frictionloss="1700"/>
-        <!-- Frame flexibility (seed 2: flexible travelling and swing body frames). Two stiff hinges
-             at the bearing, about the upper structure's own y and x axes (they turn with the
-             swing). stiffness [E]: first frame modes of 20 t excavators lie around 10-20 Hz [E];
+        <!-- Frame flexibility (the co-simulation paper: flexible travelling and swing body
+             frames). Two stiff hinges at the bearing, about the upper structure's own y and x
+             axes (they turn with the swing). stiffness [E]: first frame modes of 20 t excavators lie around 10-20 Hz [E];
              7.5e8 N m/rad puts the pitch mode of upper structure and front at 12 Hz with the
              front at mid reach and an empty bucket (pitch inertia about the bearing 1.34e5
              kg m^2, computed from this model; 10 Hz with the payload, 1.86e5 kg m^2), 2.0e8
@@ -405,9 +411,9 @@ check MKswB in=R out=swB pcrack=0.02e6 prange=0.05e6 amax=3e-4 # pcrack, prange,
              2 zeta sqrt(k I) with zeta = 0.05 [E] (welded steel frame, bolted bearing). -->
         <joint name="frame_pitch" axis="0 1 0" stiffness="7.5e8" damping="1.0e6"/>
         <joint name="frame_roll" axis="1 0 0" stiffness="2.0e8" damping="2.1e5"/>
-        <!-- 8900 kg [E] (P2: 8-9.5 t with a 3-4.5 t counterweight). Boxes (x, y, z size at
+        <!-- 8900 kg [E] (20 t class: 8-9.5 t with a 3-4.5 t counterweight [E]). Boxes (x, y, z size at
              centre): counterweight 3900 kg 0.75 x 2.5 x 1.0 at (-2.375, 0, 0.55) (rear at the
-             2.83 m tail swing radius [S] P2); revolving frame and deck 1900 kg 2.9 x 2.4 x 0.4 at
+             2.83 m tail swing radius [S] CAT 320); revolving frame and deck 1900 kg 2.9 x 2.4 x 0.4 at
              (-0.55, 0, 0.2); boom foot bracket 400 kg 0.8 x 0.9 x 1.0 at (0.2, 0, 0.6); engine,
              pumps, cooler and 200 kg oil [S] 1900 kg 1.4 x 2.4 x 1.0 at (-1.3, 0, 0.9); cab 500 kg
              1.5 x 0.7 x 1.6 at (0.15, 0.9, 1.2); tanks and valves 300 kg 1.5 x 0.7 x 1.0 at
@@ -439,7 +445,7 @@ check MKswB in=R out=swB pcrack=0.02e6 prange=0.05e6 amax=3e-4 # pcrack, prange,
         <body name="boom" pos="0.20 0 0.95" euler="0 -0.349066 0">
           <joint name="boom" axis="0 -1 0" ref="0.349066" range="-0.86549 0.96880"
                  limited="false"/>
-          <!-- 1670 kg [S] P2 (Kobelco SK200-8, 5.65 m boom; pin spacing here 5.70 m [S] CAT 320).
+          <!-- 1670 kg [S] (Kobelco SK200-8, 5.65 m boom; pin spacing here 5.70 m [S] CAT 320).
                Bent boom: two boxes 0.55 m wide, foot -> knee (2.80, 0.45) 0.6 m deep and knee ->
                arm pin 0.5 m deep, mass split by length (821 kg, 849 kg). -->
           <inertial pos="2.849 0 0.225" mass="1670" fullinertia="111.6 4592 4565 0 7.363 0"/>
@@ -460,7 +466,7 @@ check MKswB in=R out=swB pcrack=0.02e6 prange=0.05e6 amax=3e-4 # pcrack, prange,
           <body name="arm" pos="5.70 0 0" euler="0 1.570796 0">
             <joint name="arm" axis="0 1 0" ref="1.570796" range="0.42569 2.45334"
                    limited="false"/>
-            <!-- 1044 kg [S] P2 (Kobelco SK200-8, 2.94 m arm; pin spacing here 2.90 m [S] CAT 320).
+            <!-- 1044 kg [S] (Kobelco SK200-8, 2.94 m arm; pin spacing here 2.90 m [S] CAT 320).
                  One box 3.95 x 0.4 x 0.45 m from the tail (-0.95, 0.15) to (3.0, 0). -->
             <inertial pos="1.025 0 0.075" mass="1044" fullinertia="33.47 1377 1371 0 50.88 0"/>
             <geom name="arm_visual" class="visual" type="capsule" fromto="-0.95 0 0.15 2.95 0 0"
@@ -480,8 +486,8 @@ check MKswB in=R out=swB pcrack=0.02e6 prange=0.05e6 amax=3e-4 # pcrack, prange,
             <body name="rocker" pos="2.600 0 -0.150" euler="0 -0.926422 0">
               <joint name="rocker" axis="0 1 0" ref="-0.926422"/>
               <!-- 140 kg: two side plates 60 kg [E], 0.85 x 0.04 x 0.16 m at y = +-0.25, and the
-                   bucket cylinder's rod and piston, 80 kg [E] as a point mass at J. Seed 2 leaves
-                   cylinder masses out; this one is kept because without it the bucket cylinder
+                   bucket cylinder's rod and piston, 80 kg [E] as a point mass at J. The
+                   co-simulation paper leaves cylinder masses out; this one is kept because without it the bucket cylinder
                    would push on a 20 kg effective mass at J (rocker alone), tied to the bucket
                    only through the soft loop constraint: with the cylinder's oil spring (about
                    1.6e7 N/m) and viscous friction (2e4 N s/m), both explicit across a 1 ms step,
@@ -504,7 +510,7 @@ check MKswB in=R out=swB pcrack=0.02e6 prange=0.05e6 amax=3e-4 # pcrack, prange,
             <body name="bucket" pos="2.90 0 0" euler="0 1.570796 0">
               <joint name="bucket" axis="0 1 0" ref="1.570796" range="-0.71622 2.37354"
                      limited="false"/>
-              <!-- 640 kg [S] P2 (Kobelco SK200-8, 0.80 m^3). Inertia of the solid envelope box
+              <!-- 640 kg [S] (Kobelco SK200-8, 0.80 m^3). Inertia of the solid envelope box
                    1.5 x 1.1 x 0.75 m at (0.8, 0, 0.42) [E] -->
               <inertial pos="0.8 0 0.42" mass="640" diaginertia="94.53 150 184.5"/>
               <!-- shell: back (0.05, 0.12)-(0.40, 0.68), bottom -(1.10, 0.70), floor -(1.50, 0),

@@ -40,7 +40,7 @@
   270 N, about 5.5 % of the weight [D]), with wide margin to lift it. Relief at 16 MPa would
   lift 16e6 x 1.963e-3 / 9.81 = 3.2 t [D].
 
-  Source marks as in reference/parameters.md: [S] sourced, [D] derived, [E] estimate.
+  Source marks: [S] sourced, [D] derived, [E] estimate.
   Units SI (m, kg, s, N, rad).
 -->
 <mujoco model="rig_cylinder">

@@ -43,7 +43,7 @@
   270 N, about 5.5 % of the weight [D]), with wide margin to lift it. Relief at 16 MPa would
   lift 16e6 x 1.963e-3 / 9.81 = 3.2 t [D].
 
-  Source marks as in reference/parameters.md: [S] sourced, [D] derived, [E] estimate.
+  Source marks: [S] sourced, [D] derived, [E] estimate.
   Units SI (m, kg, s, N, rad).
 -->
 <mujoco model="rig_cylinder">
@@ -90,7 +90,7 @@
 #   is put in an XML attribute its newlines become spaces, and the semicolons then ;
 #   still end each comment and each statement. So never write one inside a comment. ;
 # - Units are SI: Pa (gauge, tank = 0), m, m^2, m^3, m^3/rev, rad/s, s, kg. ;
-# - Source marks (see reference/parameters.md): [S] read in a public source (named), ;
+# - Source marks: [S] read in a public source (named), ;
 #   [D] derived from other numbers (says how), [E] an estimate: replace it with your ;
 #   own machine&apos;s data. ;
 # - Nodes are created by naming them in ports. Every node except a tank needs a ;
@@ -118,7 +118,7 @@
 # pressure: it makes the oil soft near tank pressure (about 28 MPa bulk modulus at 0 Pa ;
 # gauge) and keeps pressures above absolute vacuum. n is the polytropic index of that air, ;
 # Recrit the orifices&apos; laminar-turbulent transition. ;
-fluid rho=870 beta=1.6e9 alpha=0.005 n=1.4 nu=32e-6 Recrit=150 # rho: [E] parameters.md section 3 | beta: [E] gas-free oil, section 3: 1.5-1.8 GPa | alpha: [S] entrained air at atmospheric pressure, MathWorks &quot;Hydraulic Fluid&quot; default | n: [E] polytropic index of the air, adiabatic for fast processes | nu: [E] VG 46 at about 50 degC, section 3: 28-32 cSt | Recrit: [S] orifice laminar-turbulent transition, MathWorks example parameters ;
+fluid rho=870 beta=1.6e9 alpha=0.005 n=1.4 nu=32e-6 Recrit=150 # rho: [E] typical of mineral hydraulic oil | beta: [E] gas-free oil, typically 1.5-1.8 GPa | alpha: [S] entrained air at atmospheric pressure, MathWorks &quot;Hydraulic Fluid&quot; default | n: [E] polytropic index of the air, adiabatic for fast processes | nu: [E] VG 46 at about 50 degC, typically 28-32 cSt | Recrit: [S] orifice laminar-turbulent transition, MathWorks example parameters ;
 ;
 # ---- tank ------------------------------------------------------------------------------ ;
 # The reservoir: a node at fixed pressure (gauge, so 0 for a vented tank). ;
@@ -132,22 +132,22 @@ tank T p=0 # p: [E] gauge pressure, vented tank ;
 #      valve inlet gallery, 0.1e-4 -&gt; V=1.4e-4 ;
 #   A, B: valve-to-cylinder hoses, 3/8&quot; (9.5 mm) x 1.5 m: pi/4 0.0095^2 1.5 = 1.06e-4 m^3 ;
 #      -&gt; V=1.1e-4 each ;
-node P V=1.4e-4 Kwall=3e9 p0=0 # V: [D from the assumed hose, E] pump-to-valve hose, 1/2&quot; x 1 m = 1.27e-4 m^3, plus the valve inlet gallery 0.1e-4 [E] | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], inside section 3&apos;s 0.7-1.2 GPa | p0: start at tank pressure (the rig starts at rest, cylinder on its stop) ;
-node A V=1.1e-4 Kwall=3e9 p0=0 # V: [D from the assumed hose, E] valve-to-cylinder hose, 3/8&quot; x 1.5 m = 1.06e-4 m^3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], inside section 3&apos;s 0.7-1.2 GPa | p0: start at tank pressure (the rig starts at rest, cylinder on its stop) ;
-node B V=1.1e-4 Kwall=3e9 p0=0 # V: [D from the assumed hose, E] valve-to-cylinder hose, 3/8&quot; x 1.5 m = 1.06e-4 m^3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], inside section 3&apos;s 0.7-1.2 GPa | p0: start at tank pressure (the rig starts at rest, cylinder on its stop) ;
+node P V=1.4e-4 Kwall=3e9 p0=0 # V: [D from the assumed hose, E] pump-to-valve hose, 1/2&quot; x 1 m = 1.27e-4 m^3, plus the valve inlet gallery 0.1e-4 [E] | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], inside the typical 0.7-1.2 GPa with hoses | p0: start at tank pressure (the rig starts at rest, cylinder on its stop) ;
+node A V=1.1e-4 Kwall=3e9 p0=0 # V: [D from the assumed hose, E] valve-to-cylinder hose, 3/8&quot; x 1.5 m = 1.06e-4 m^3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], inside the typical 0.7-1.2 GPa with hoses | p0: start at tank pressure (the rig starts at rest, cylinder on its stop) ;
+node B V=1.1e-4 Kwall=3e9 p0=0 # V: [D from the assumed hose, E] valve-to-cylinder hose, 3/8&quot; x 1.5 m = 1.06e-4 m^3 | Kwall: [E] hose wall, effective modulus 1.04e9 Pa with the oil [D], inside the typical 0.7-1.2 GPa with hoses | p0: start at tank pressure (the rig starts at rest, cylinder on its stop) ;
 ;
 # ---- pump H1 ---------------------------------------------------------------------------- ;
 # Fixed-displacement gear pump on an electric motor. Delivers Qi = D speed/(2 pi) less ;
 # the leakage kleak p, where kleak makes the volumetric efficiency etav at prated: ;
 # Qi = 8e-6 * 157.08/(2 pi) = 2.0e-4 m^3/s = 12 L/min [D]. ;
-pump H1 in=T out=P D=8e-6 speed=157.08 etav=0.92 prated=16e6 # D: [E] 8 cm^3/rev, a small gear pump | speed: [E] 1500 rpm, a 4-pole motor on 50 Hz | etav: [E] at prated, parameters.md section 1: gear pumps 0.90-0.94 | prated: [E] the pump&apos;s nominal pressure class ;
+pump H1 in=T out=P D=8e-6 speed=157.08 etav=0.92 prated=16e6 # D: [E] 8 cm^3/rev, a small gear pump | speed: [E] 1500 rpm, a 4-pole motor on 50 Hz | etav: [E] at prated, gear pumps typically 0.90-0.94 | prated: [E] the pump&apos;s nominal pressure class ;
 ;
 # ---- relief valve KP1 --------------------------------------------------------------------- ;
 # Protects the pump line. Static characteristic: closed below pcrack, opening linearly ;
 # to amax at pfull. pfull is the &quot;setting&quot; (pressure with the whole pump flow passing). ;
 # amax passes the pump flow at pfull: Qi/(Cd sqrt(2 pfull/rho)) = 2.0e-4/(0.62 * 191.8) ;
 # = 1.68e-6, rounded up. ;
-relief KP1 in=P out=T pcrack=14.5e6 pfull=16e6 amax=1.7e-6 Cd=0.62 # pcrack: [E] cracking, about 1.5 MPa override, section 3: 1-3 MPa | pfull: [E] full-flow setting, the pump&apos;s pressure class | amax: [D] passes the pump flow at pfull, Qi/(Cd sqrt(2 pfull/rho)) = 1.68e-6, rounded up | Cd: [S] Wolfram PressureReliefValve (parameters.md section 3) ;
+relief KP1 in=P out=T pcrack=14.5e6 pfull=16e6 amax=1.7e-6 Cd=0.62 # pcrack: [E] cracking, about 1.5 MPa override, typically 1-3 MPa | pfull: [E] full-flow setting, the pump&apos;s pressure class | amax: [D] passes the pump flow at pfull, Qi/(Cd sqrt(2 pfull/rho)) = 1.68e-6, rounded up | Cd: [S] Wolfram PressureReliefValve ;
 ;
 # ---- valve section P1 ----------------------------------------------------------------------- ;
 # Open-centre 6-way section. In neutral the spool closes A and B and the pump flow ;

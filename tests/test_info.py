@@ -130,7 +130,7 @@ def test_excavator_sources_and_bindings(reports):
 def test_borex_sources_and_bindings(reports):
     text = reports["borex2201"]
     kp1 = _element_block(text, "KP1")
-    assert re.search(r"pfull\s+16\.5e6\s+Pa\s+\[S\] seed 1", kp1)
+    assert re.search(r"pfull\s+16\.5e6\s+Pa\s+\[S\] the SimHydraulics excavator paper", kp1)
     # 'override KP1.pcrack=16.5e6' in the comments is about another setting: not the note
     assert re.search(r"pcrack\s+15\.0e6\s+Pa\s+\[E\] 1\.5 MPa override", kp1)
     assert re.search(r"prated\s+16e6\s+Pa\s+\[S\]", _element_block(text, "H1"))

@@ -68,7 +68,7 @@ def resolve_model(model_arg: str | Path) -> tuple[Path, mujoco.MjModel]:
 
 
 # ---- sources: the statements' source notes ----------------------------------------------------
-_MARK = re.compile(r"\[[SDE](?:[\s,][^\]]*)?\]")  # a note's mark: [S], [D from E], [S, seed 1]
+_MARK = re.compile(r"\[[SDE](?:[\s,][^\]]*)?\]")  # a note's mark: [S], [D from E], [S, qualitative]
 _ELEMENTS_LEGEND = (
     "elements, by type (value: as in the netlist, or the engine's default; unit: the element "
     "library's; source: the parameter's source note in the netlist, [S] sourced, [D] derived, "

@@ -131,7 +131,7 @@ shows it in its source column. It says where the statement's numbers come from:
 
 ```
 relief KP1 in=G1 out=R pcrack=32.3e6 pfull=34.3e6 amax=2.2e-5 # pfull: [S] Kobelco SK200-6 main relief | pcrack: [E] 2 MPa override | amax: [D] from the rated flow at pfull ;
-cylinder C1 A=A1 B=B1 bore=0.110 rod=0.056 stroke=0.80 # bore, rod, stroke: [E] parameters.md section 1 ;
+cylinder C1 A=A1 B=B1 bore=0.110 rod=0.056 stroke=0.80 # bore, rod, stroke: [E] typical of a 6 t backhoe ;
 tank T p=0 # [E] a vented tank ;
 ```
 
@@ -141,7 +141,7 @@ tank T p=0 # [E] a vented tank ;
   statement gives that has no note of its own; it must not begin with a name and a colon.
 - The text begins with its mark: `[S]` sourced (the source named), `[D]` derived (from
   what), `[E]` estimate (replace it with your machine's data); a mark may be qualified inside
-  its brackets (`[S, seed 1]`, `[D from E]`). A text without a mark is shown as written.
+  its brackets (`[S, qualitative]`, `[D from E]`). A text without a mark is shown as written.
 - A note ends where its comment ends, at the end of the line or at the next `;`: it never
   contains `;`, and `|` only between parts. Keep notes to the source and the number it
   gives; longer reasoning goes in comment lines above the statement.
