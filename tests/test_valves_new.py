@@ -1,0 +1,256 @@
+"""Physics tests of the pressure-reducing, counterbalance and 4/3 directional valves
+(csrc/elements/pressure.c, csrc/elements/directional.c).
+
+Every expected number is derived by hand from the element's documented equations (its doc
+string in docs/netlist.md); the derivation sits next to each assertion. Units SI. Between tanks
+the flows are algebraic and read at the initial state: the engine evaluates the same closed
+form as the hand formula, so those tolerances are round-off (1e-12 relative). Steady states
+are reached by stepping for many time constants tau = C/G (node capacitance V/beta over the
+conductance dQ/dp that drains it); their tolerance covers the Newton tolerance (1 Pa +
+1e-6 |p| per iterate at the default rtol) and the exp(-t/tau) remainder.
+"""
+
+from __future__ import annotations
+
+import excahyd
+import pytest
+from excahyd.energy import energy_balance
+from helpers import algebraic, bisect, circuit, sramp_linear, turbulent_q
+
+ROUND = 1e-12  # relative tolerance of closed-form comparisons: round-off only
+
+
+# ============================================================================================
+# 1. Pressure-reducing valve
+# ============================================================================================
+PS = 10e6  # Pa, supply (a tank: at most 10 MPa)
+PSET, PRANGE, BAND, PRANGE_T, W = 5e6, 0.5e6, 0.2e6, 0.5e6, 0.05  # Pa, Pa, Pa, Pa, -
+AMAX_R = 2e-5  # m^2
+REDUCING = (f"pset={PSET!r} prange={PRANGE!r} band={BAND!r} prange_T={PRANGE_T!r} "
+            f"amax={AMAX_R!r} smooth={W!r}")
+
+
+def area_pa(pc: float) -> float:
+    """P -> A area at controlled pressure pc: amax sramp((pset - pc)/prange), m^2 (middle
+    part of the ramp, asserted by sramp_linear, or exactly 0 / amax outside it)."""
+    return AMAX_R * sramp_linear((PSET - pc) / PRANGE, W)
+
+
+def area_at(pc: float) -> float:
+    """A -> T area: amax_T sramp((pc - pset - band)/prange_T), amax_T = amax by default."""
+    return AMAX_R * sramp_linear((pc - PSET - BAND) / PRANGE_T, W)
+
+
+@pytest.mark.parametrize("pa", [0.0, 4.0e6, 4.5e6, 4.75e6, 4.9e6, 5.0e6, 5.1e6, 5.45e6, 8e6])
+def test_reducing_area_law(pa: float) -> None:
+    """Secondary A a tank at pa, supply 10 MPa, tank T at 0 (3-way).
+
+    Hand: P -> A fully open (2e-5 m^2) for pa <= pset - prange = 4.5 MPa, half open at
+    pa = 4.75 MPa (u = 0.5: sramp (0.5 - 0.025)/0.95 = 0.5), shut from 5 MPa; A -> T shut up
+    to pset + band = 5.2 MPa, half open at 5.45 MPa, fully open above 5.7 MPa. Each flow by the
+    orifice law (all drops >= 2 MPa: turbulent). Round-off tolerance.
+    """
+    c = algebraic("tank T", f"tank S p={PS!r}", f"tank A p={pa!r}",
+                  f"reducing R1 P=S A=A T=T {REDUCING}")
+    assert c["R1.pc"] == pa
+    assert c["R1.Q"] == pytest.approx(turbulent_q(PS - pa, area_pa(pa)), rel=ROUND, abs=1e-15)
+    assert c["R1.QT"] == pytest.approx(turbulent_q(pa, area_at(pa)), rel=ROUND, abs=1e-15)
+    assert c["R1.open"] == pytest.approx(area_pa(pa) / AMAX_R, rel=ROUND, abs=1e-15)
+    if pa >= PSET:
+        assert c["R1.Q"] == 0.0
+    if pa <= PSET + BAND:
+        assert c["R1.QT"] == 0.0
+    if pa == 4.75e6:
+        assert c["R1.open"] == pytest.approx(0.5, rel=ROUND)
+
+
+def test_reducing_settles_on_the_load_flow() -> None:
+    """2-way valve feeding a load orifice: the secondary settles where P -> A passes what
+    the load orifice drains.
+
+    Hand: Cd A_PA(p) sqrt(2 (10e6 - p)/rho) = Cd 1e-5 sqrt(2 p/rho), i.e.
+    A_PA(p) = 1e-5 sqrt(p/(10e6 - p)) ~ 9.5e-6 m^2 near 4.76 MPa: r = 0.477 of amax (linear
+    middle), p ~ pset - prange (0.477*0.95 + 0.025) = 4.761 MPa. Solved by bisection on
+    the linear middle [pset - 0.95 prange, pset - 0.05 prange]. Time: node A C = 1e-4/1.5e9 = 6.7e-14 m^3/Pa, G = dQ_PA/dp = Q/A_PA
+    amax/(0.95 prange) = 3.7e-9 m^3/(s Pa): tau = 1.8e-5 s; filling to 5 MPa at 1.9e-3 m^3/s
+    takes 2e-7 s. 50 ms is > 1000 tau. Tolerance 1e-6 relative (Newton).
+    """
+    c = circuit("fluid alpha=0", "tank T", f"tank S p={PS!r}", "node A V=1e-4",
+                f"reducing R1 P=S A=A {REDUCING}", "orifice OL in=A out=T area=1e-5")
+    p_hand = bisect(lambda p: turbulent_q(PS - p, area_pa(p)) - turbulent_q(p, 1e-5),
+                    PSET - (1 - W) * PRANGE, PSET - W * PRANGE)
+    assert 4.75e6 < p_hand < 4.77e6  # the estimate above
+    c.step(1e-3, 50)
+    assert c["A.p"] == pytest.approx(p_hand, rel=1e-6)
+    assert c["R1.Q"] == pytest.approx(turbulent_q(p_hand, 1e-5), rel=1e-6)
+    assert c["OL.Q"] == pytest.approx(c["R1.Q"], rel=1e-6)
+    assert c["R1.QT"] == 0.0
+
+
+def test_reducing_relieves_a_load_that_pushes_back() -> None:
+    """3-way valve whose secondary is pushed by a 10 MPa source through a 2 mm^2 orifice: P ->
+    A shuts and A -> T relieves the pushed-in flow, holding p_A inside the relieving range
+    (pset + band, pset + band + prange_T) = (5.2, 5.7) MPa; the 2-way valve cannot, and its
+    secondary rises to the source pressure with P -> A shut (no flow back into the supply).
+
+    Hand (3-way): Cd 2e-6 sqrt(2 (10e6 - p)/rho) = Cd A_AT(p) sqrt(2 p/rho): A_AT ~ 2e-6
+    sqrt(4.74/5.26) = 1.90e-6 m^2, r = 0.095, p ~ 5.2 + 0.5 (0.095*0.95 + 0.025) = 5.258 MPa;
+    bisection on the linear middle of the ramp (5.225, 5.675) MPa. Time: C = 6.7e-14, G = dQ_AT/dp ~ Q/A_AT amax/(0.95 prange_T)
+    = 4.3e-9: tau ~ 1.6e-5 s; 50 ms suffices. Tolerance 1e-6.
+    2-way: the only flows into A are the push orifice and P -> A; P -> A is exactly shut above
+    pset (leak = 0), so A fills to 10 MPa (C = 6.7e-14; the push orifice's conductance
+    Q/(2 dp) grows as dp -> 0 until the laminar region below pt = 21 kPa (A = 2e-6) caps it at
+    1.25 Qt/pt = 1.25*0.62*2e-6*6.98/21.2e3 = 5.1e-10: tau = 1.3e-4 s); 0.2 s is > 1000
+    tau: p_A = 10 MPa to 1e-6.
+    """
+    c = circuit("fluid alpha=0", "tank T", f"tank S p={PS!r}", "tank X p=10e6",
+                "node A V=1e-4", f"reducing R1 P=S A=A T=T {REDUCING}",
+                "orifice OX in=X out=A area=2e-6")
+    p_hand = bisect(lambda p: turbulent_q(10e6 - p, 2e-6) - turbulent_q(p, area_at(p)),
+                    PSET + BAND + W * PRANGE_T, PSET + BAND + (1 - W) * PRANGE_T)
+    assert 5.25e6 < p_hand < 5.27e6  # the estimate above
+    c.step(1e-3, 50)
+    assert c["A.p"] == pytest.approx(p_hand, rel=1e-6)
+    assert PSET + BAND < c["A.p"] < PSET + BAND + PRANGE_T
+    assert c["R1.Q"] == 0.0
+    assert c["R1.QT"] == pytest.approx(c["OX.Q"], rel=1e-6)
+    two = circuit("fluid alpha=0", "tank T", f"tank S p={PS!r}", "tank X p=10e6",
+                  "node A V=1e-4", f"reducing R1 P=S A=A pset={PSET!r} amax={AMAX_R!r}",
+                  "orifice OX in=X out=A area=2e-6")
+    two.step(1e-3, 200)
+    assert two["A.p"] == pytest.approx(10e6, rel=1e-6)
+    assert two["R1.Q"] == 0.0
+
+
+# ============================================================================================
+# 2. Counterbalance valve
+# ============================================================================================
+CB_PSET, CB_PRANGE, CB_RATIO, CB_AMAX, CB_W = 8e6, 1e6, 4.5, 1e-5, 0.05  # Pa, Pa, -, m^2, -
+CB_CK_AMAX = 3e-5  # m^2
+CB = (f"pset={CB_PSET!r} prange={CB_PRANGE!r} ratio={CB_RATIO!r} amax={CB_AMAX!r} "
+      f"ck_amax={CB_CK_AMAX!r} smooth={CB_W!r}")
+
+
+def cb_between(p_load: float, p_valve: float, p_pilot: float | None) -> excahyd.Circuit:
+    """Counterbalance CB1 between tanks: load L, valve side V, pilot X (or none)."""
+    pilot = [] if p_pilot is None else [f"tank X p={p_pilot!r}"]
+    return algebraic("tank T", f"tank L p={p_load!r}", f"tank V p={p_valve!r}", *pilot,
+                     f"counterbalance CB1 load=L valve=V {'pilot=X ' if pilot else ''}{CB}")
+
+
+def cb_relief_q(p_load: float, p_valve: float, po: float) -> float:
+    """Hand flow valve -> load through the poppet (negative: lowering) at opening pressure po:
+    -Q(p_load - p_valve, amax sramp((po - pset)/prange))."""
+    return -turbulent_q(p_load - p_valve,
+                        CB_AMAX * sramp_linear((po - CB_PSET) / CB_PRANGE, CB_W))
+
+
+@pytest.mark.parametrize("p_load", [3e6, 7.9e6, 8e6, 8.25e6, 8.5e6, 8.75e6, 9.5e6])
+def test_counterbalance_holds_up_to_pset_without_pilot(p_load: float) -> None:
+    """No pilot: the load is held (Q = 0 exactly, leak 0) up to pset = 8 MPa, relieved above
+    it by the relief law: half open at 8.5 MPa (u = 0.5), fully open from 9 MPa.
+
+    Hand: po = p_load - p_valve = p_load; Q = -Cd amax sramp((po - pset)/prange) sqrt(2 p/rho).
+    The same holds with a pilot port at 0 Pa. Round-off tolerance.
+    """
+    for pilot in (None, 0.0):
+        c = cb_between(p_load, 0.0, pilot)
+        q = cb_relief_q(p_load, 0.0, p_load)
+        assert c["CB1.Q"] == pytest.approx(q, rel=ROUND, abs=1e-15)
+        if p_load <= CB_PSET:
+            assert c["CB1.Q"] == 0.0
+        if p_load == 8.5e6:
+            assert c["CB1.open"] == pytest.approx(0.5, rel=ROUND)
+
+
+@pytest.mark.parametrize("p_pilot", [0.5e6, 1e6, 1.5e6])
+def test_counterbalance_pilot_lowers_cracking_by_ratio(p_pilot: float) -> None:
+    """The pilot lowers the load's cracking pressure by ratio p_pilot exactly (valve side at
+    tank pressure): cracking at pset - 4.5 p_pilot (5.75, 3.5, 1.25 MPa).
+
+    Hand: po = p_load + 4.5 p_pilot. 1 Pa below the cracking load: Q = 0 exactly; at
+    cracking + prange/2: u = 0.5, half open; at cracking + 1.5 prange: fully open. Round-off.
+    """
+    crack = CB_PSET - CB_RATIO * p_pilot
+    assert cb_between(crack - 1.0, 0.0, p_pilot)["CB1.Q"] == 0.0
+    assert cb_between(crack, 0.0, p_pilot)["CB1.Q"] == 0.0  # sramp(0) = 0
+    for frac in (0.5, 1.5):
+        p = crack + frac * CB_PRANGE
+        c = cb_between(p, 0.0, p_pilot)
+        assert c["CB1.Q"] == pytest.approx(cb_relief_q(p, 0.0, p + CB_RATIO * p_pilot),
+                                           rel=ROUND)
+        assert c["CB1.open"] == pytest.approx(min(frac, 1.0), rel=ROUND)
+
+
+def test_counterbalance_backpressure_adds_one_plus_ratio() -> None:
+    """Backpressure at the valve port raises the opening by (1 + ratio) p_valve.
+
+    Hand: p_valve = 0.5 MPa, p_pilot = 1.5 MPa: po = (p_load - 0.5) + 4.5 (1.5 - 0.5) MPa,
+    cracking at p_load = 8 + 0.5 - 4.5 = 4 MPa = (pset - ratio p_pilot) + (1 + ratio) p_valve
+    = 1.25 + 2.75. Half open at 4.5 MPa: Q = -Cd amax/2 sqrt(2*4e6/rho). Round-off tolerance.
+    """
+    assert cb_between(4e6 - 1.0, 0.5e6, 1.5e6)["CB1.Q"] == 0.0
+    c = cb_between(4.5e6, 0.5e6, 1.5e6)
+    assert c["CB1.open"] == pytest.approx(0.5, rel=ROUND)
+    assert c["CB1.Q"] == pytest.approx(-turbulent_q(4e6, CB_AMAX / 2), rel=ROUND)
+
+
+@pytest.mark.parametrize(("p_valve", "r"), [(1.1e6, 0.0), (1.17e6, 0.0), (1.27e6, 0.5),
+                                             (3e6, 1.0)])
+def test_counterbalance_free_flow_through_the_check(p_valve: float, r: float) -> None:
+    """Free flow valve -> load through the check: ck_amax sramp((p_valve - p_load - 0.17e6)/
+    0.2e6) (corner width 0.1, as `check`), the poppet shut (po = p_load - p_valve < 0).
+
+    Hand: load 1 MPa; p_valve = 1.27 MPa: u = 0.5 -> sramp (0.5 - 0.05)/0.9 = 0.5; 3 MPa:
+    fully open, Q = Cd 3e-5 sqrt(2*2e6/rho). Round-off tolerance.
+    """
+    c = cb_between(1e6, p_valve, 0.0)
+    area = CB_CK_AMAX * sramp_linear(r, 0.1) if r > 0 else 0.0
+    assert c["CB1.Q"] == pytest.approx(turbulent_q(p_valve - 1e6, area), rel=ROUND, abs=1e-15)
+    assert c["CB1.open"] == 0.0
+
+
+def test_counterbalance_meters_a_pushed_load_with_pilot_node() -> None:
+    """A load chamber fed 1e-4 m^3/s (a load lowering onto it) settles where the poppet, with
+    a pilot line at 1 MPa (a node joined to a 1 MPa tank, so its pressure is a state of the
+    Jacobian), passes that flow to the tank.
+
+    Hand: po = p + 4.5 MPa; Q = Cd amax sramp((p + 4.5e6 - 8e6)/1e6) sqrt(2p/rho) = 1e-4:
+    at p ~ 3.69 MPa, sqrt(2p/rho) = 92.1, A = 1.75e-6 m^2, r = 0.175: p ~ 3.5 + 1 (0.175*0.95
+    + 0.025) = 3.691 MPa; bisection on the linear middle (3.55, 4.45) MPa. The flow comes from a pump (D = 2*pi*1e-6
+    m^3/rev at 100 rad/s: Qi = 1e-4, etav 1: no leakage). Time: node L C = 1e-3/1.5e9 =
+    6.7e-13, G = Q/A amax/(0.95 prange) ~ 6.0e-10 (+ Q/(2p) = 1.4e-11): tau = 1.1e-3 s; filling
+    to 3.7 MPa at 1e-4 m^3/s takes 0.025 s. 0.3 s leaves exp(-250). Tolerance 1e-6.
+    """
+    c = circuit("fluid alpha=0", "tank T", "tank S p=1e6", "node L V=1e-3", "node X V=1e-5",
+                "orifice OX in=S out=X area=1e-6",
+                "pump H1 in=T out=L D=6.283185307179586e-06 speed=100 etav=1",
+                f"counterbalance CB1 load=L valve=T pilot=X {CB}")
+    q = 6.283185307179586e-06 * 100 / (2 * 3.141592653589793)
+
+    def area(p: float) -> float:
+        return CB_AMAX * sramp_linear((p + CB_RATIO * 1e6 - CB_PSET) / CB_PRANGE, CB_W)
+
+    p_hand = bisect(lambda p: turbulent_q(p, area(p)) - q, 3.55e6, 4.45e6)
+    assert 3.68e6 < p_hand < 3.70e6
+    c.step(1e-3, 300)
+    assert c["X.p"] == pytest.approx(1e6, rel=1e-9)
+    assert c["L.p"] == pytest.approx(p_hand, rel=1e-6)
+    assert c["CB1.Q"] == pytest.approx(-q, rel=1e-6)
+    b = energy_balance(c.signals(), c)
+    assert b.losses["CB1"] > 0
+    assert abs(b.residual) <= 1e-9 * b.pump_work
+
+
+@pytest.mark.parametrize(("stmt", "message"), [
+    ("reducing R1 P=S A=S pset=5e6 amax=1e-5", "parameter 'A': port 'A' is the node of port 'P'"),
+    ("reducing R1 P=S A=A T=A pset=5e6 amax=1e-5", "port 'T' is the node of port 'A'"),
+    ("reducing R1 P=S A=A pset=5e6 amax=1e-5 amax_T=1e-5", "2-way valve .no T port. has no"),
+    ("reducing R1 P=S A=A amax=1e-5", "pset"),
+    ("counterbalance CB1 load=A valve=A pset=8e6 amax=1e-5", "port 'valve' is the node of"),
+    ("counterbalance CB1 load=A valve=S pset=8e6 amax=1e-5 ratio=-1", "ratio"),
+])
+def test_reducing_and_counterbalance_reject_bad_input(stmt: str, message: str) -> None:
+    """The engine names the element and parameter of what it refuses."""
+    with pytest.raises(excahyd.NetlistError, match=message):
+        circuit("tank T", "tank S p=1e6", "node A V=1e-4", stmt)
