@@ -8,6 +8,90 @@ void exh_spool_init(const exh_model* m, const exh_elem* e, double* u, double* y,
 double exh_spool_ytol(const exh_elem* e, int k) { return k == 1 ? 1e-6 : 1e-9; }
 EXH_INPUTS(SPOOL, EXH_CMD_INPUTS);
 
+/* series combination of a metering edge a1 and the load check a2 */
+static double series_area(double a1, double a2, double* d1, double* d2, int jac) {
+  double s = a1 * a1 + a2 * a2;
+  if (!(a1 > 0) || !(a2 > 0)) {
+    *d1 = a2 > 0 && !(a1 > 0) ? 1.0 : 0.0; /* slope at a1 = 0 is 1 (a2 > 0) */
+    *d2 = a1 > 0 && !(a2 > 0) ? 1.0 : 0.0;
+    return 0.0;
+  }
+  double r = sqrt(s);
+  if (jac) {
+    *d1 = a2 * a2 * a2 / (s * r);
+    *d2 = a1 * a1 * a1 / (s * r);
+  } else {
+    *d1 = *d2 = 0.0; /* not needed without a Jacobian */
+  }
+  return a1 * a2 / r;
+}
+/* ---- the paths of spool valves (section, valve43) ----------------------------------------- */
+/* a path a -> b whose area A depends on the spool travel only (column col, dA/dz = dadz);
+ * its loss is added to *loss; returns the flow */
+static double travel_path(exh_ctx* c, int a, int b, double cd, double A, int col, double dadz,
+                          double* loss) {
+  int k[3] = {col, -1, -1};
+  double dA[3] = {dadz, 0, 0};
+  double q = path(c, a, b, cd, A, k, dA);
+  *loss += (c->pn[a] - c->pn[b]) * q;
+  return q;
+}
+/* metering edge ed = {amax, h0, table} from a to b opening with travel s = sgn z (sgn = 1 for
+ * an edge that opens with positive travel, -1 for negative); irange = 1/(stroke - h0) */
+static double edge_path(exh_ctx* c, const exh_elem* e, const int ed[3], double irange,
+                        double sgn, double z, int col, int a, int b, double cd, double leak,
+                        double* loss) {
+  double d;
+  double A = edge_area(e, ed[0], ed[1], ed[2], irange, sgn * z, leak, &d);
+  return travel_path(c, a, b, cd, A, col, sgn * d, loss);
+}
+/* the same edge in series with a load check (cracking pc, 1/range ipr, area camax) whose
+ * opening follows p_a - p_b: 1/A^2 = 1/A_edge^2 + 1/A_check^2 */
+static double checked_edge_path(exh_ctx* c, const exh_elem* e, const int ed[3], double irange,
+                                double sgn, double z, int col, int a, int b, double cd,
+                                double leak, double pc, double ipr, double camax,
+                                double* loss) {
+  double de;
+  double a1 = edge_area(e, ed[0], ed[1], ed[2], irange, sgn * z, leak, &de);
+  double dr;
+  double r = exh_sramp((c->pn[a] - c->pn[b] - pc) * ipr, 0.1, &dr);
+  double a2 = camax * r;
+  double da2 = camax * dr * ipr;
+  double d1, d2;
+  double A = series_area(a1, a2, &d1, &d2, c->J != NULL);
+  int k[3] = {col, exh_py(c, a), exh_py(c, b)};
+  double dA[3] = {sgn * d1 * de, d2 * da2, -d2 * da2};
+  double q = path(c, a, b, cd, A, k, dA);
+  *loss += (c->pn[a] - c->pn[b]) * q;
+  return q;
+}
+/* area of a path open in neutral that closes as |z| grows: amax (1 - clip(|z|/close)) with
+ * iclose = 1/close, or the table (ktab) against |z|; dA/dz in *dadz */
+static double centre_area(const exh_elem* e, int ktab, int kmax, double iclose, double z,
+                          double* dadz) {
+  double s = fabs(z), sgn = z >= 0 ? 1.0 : -1.0, A, d;
+  if (e->tab[ktab].n > 0) {
+    A = exh_table_eval(&e->tab[ktab], s, &d);
+    if (A < 0) { A = 0; d = 0; }
+  } else {
+    double r = clip01(s * iclose, &d);
+    A = e->par[kmax] * (1.0 - r);
+    d *= -e->par[kmax] * iclose;
+  }
+  *dadz = d * sgn;
+  return A;
+}
+/* the overlap of each linear edge below the stroke */
+static int check_overlaps(const exh_elem* e, const exh_param_def* par, const int (*edges)[3],
+                          int kstroke, char* err, int n) {
+  for (int i = 0; i < 4; i++)
+    if (e->tab[edges[i][2]].n == 0 && !(e->par[edges[i][1]] < e->par[kstroke]))
+      return exh_elem_error(e, par[edges[i][1]].name, err, n,
+                            "overlap %g m must be below the stroke %g m", e->par[edges[i][1]],
+                            e->par[kstroke]);
+  return 0;
+}
+
 /* ======================================================================== */
 /* varorifice                                                                 */
 #define VARORIFICE_PARAMS(X)                                                                 \
@@ -135,11 +219,7 @@ static const int section_edges[4][3] = {{SE_AMAX_PA, SE_H0_PA, SE_TAB_PA},
                                         {SE_AMAX_BT, SE_H0_BT, SE_TAB_BT}};
 static int section_setup(exh_build* b, exh_elem* e, char* err, int n) {
   const int (*edges)[3] = section_edges;
-  for (int i = 0; i < 4; i++)
-    if (e->tab[edges[i][2]].n == 0 && !(e->par[edges[i][1]] < e->par[SE_STROKE]))
-      return exh_elem_error(e, SE_par[edges[i][1]].name, err, n,
-                            "overlap %g m must be below the stroke %g m", e->par[edges[i][1]],
-                            e->par[SE_STROKE]);
+  if (check_overlaps(e, SE_par, edges, SE_STROKE, err, n) != 0) return -1;
   /* reciprocals for the evaluation: aux[0..3] 1/(stroke - h0) of the edges PA, PB, AT, BT,
    * aux[4] 1/chk_prange, aux[5] 1/close_CD */
   for (int i = 0; i < 4; i++) e->aux[i] = 1.0 / (e->par[SE_STROKE] - e->par[edges[i][1]]);
@@ -148,93 +228,26 @@ static int section_setup(exh_build* b, exh_elem* e, char* err, int n) {
   exh_claim(b, e, spool_order(e, SE_TAU, SE_WN), 1);
   return 0;
 }
-/* series combination of a metering edge a1 and the load check a2 */
-static double series_area(double a1, double a2, double* d1, double* d2, int jac) {
-  double s = a1 * a1 + a2 * a2;
-  if (!(a1 > 0) || !(a2 > 0)) {
-    *d1 = a2 > 0 && !(a1 > 0) ? 1.0 : 0.0; /* slope at a1 = 0 is 1 (a2 > 0) */
-    *d2 = a1 > 0 && !(a2 > 0) ? 1.0 : 0.0;
-    return 0.0;
-  }
-  double r = sqrt(s);
-  if (jac) {
-    *d1 = a2 * a2 * a2 / (s * r);
-    *d2 = a1 * a1 * a1 / (s * r);
-  } else {
-    *d1 = *d2 = 0.0; /* not needed without a Jacobian */
-  }
-  return a1 * a2 / r;
-}
 static void section_eval(const exh_elem* e, exh_ctx* c) {
   int order = spool_order(e, SE_TAU, SE_WN), col;
   double stroke = e->par[SE_STROKE], cd = e->par[SE_CD], leak = e->par[SE_LEAK];
   double z = spool_eval(e, c, order, stroke, SE_TAU, SE_WN, SE_ZETA, &col);
   int nP = e->node[SE_P], nT = e->node[SE_T], nA = e->node[SE_A], nB = e->node[SE_B];
   int nC = e->node[SE_C], nD = e->node[SE_D];
+  const int (*ed)[3] = section_edges;
   double d, loss = 0;
+  double pc = e->par[SE_CHK_PC], ipr = e->aux[4], camax = e->par[SE_CHK_AMAX];
   /* P->A, P->B through the load check (area from its own pressure drop) */
-  double qpa, qpb;
-  {
-    double dpa;
-    double a1 = edge_area(e, SE_AMAX_PA, SE_H0_PA, SE_TAB_PA, e->aux[0], z, leak, &dpa);
-    double dr;
-    double r = exh_sramp((c->pn[nP] - c->pn[nA] - e->par[SE_CHK_PC]) * e->aux[4], 0.1, &dr);
-    double a2 = e->par[SE_CHK_AMAX] * r;
-    double da2 = e->par[SE_CHK_AMAX] * dr * e->aux[4];
-    double d1, d2;
-    double A = series_area(a1, a2, &d1, &d2, c->J != NULL);
-    int k[3] = {col, exh_py(c, nP), exh_py(c, nA)};
-    double dA[3] = {d1 * dpa, d2 * da2, -d2 * da2};
-    qpa = path(c, nP, nA, cd, A, k, dA);
-    loss += (c->pn[nP] - c->pn[nA]) * qpa;
-  }
-  {
-    double dpb;
-    double a1 = edge_area(e, SE_AMAX_PB, SE_H0_PB, SE_TAB_PB, e->aux[1], -z, leak, &dpb);
-    double dr;
-    double r = exh_sramp((c->pn[nP] - c->pn[nB] - e->par[SE_CHK_PC]) * e->aux[4], 0.1, &dr);
-    double a2 = e->par[SE_CHK_AMAX] * r;
-    double da2 = e->par[SE_CHK_AMAX] * dr * e->aux[4];
-    double d1, d2;
-    double A = series_area(a1, a2, &d1, &d2, c->J != NULL);
-    int k[3] = {col, exh_py(c, nP), exh_py(c, nB)};
-    double dA[3] = {-d1 * dpb, d2 * da2, -d2 * da2};
-    qpb = path(c, nP, nB, cd, A, k, dA);
-    loss += (c->pn[nP] - c->pn[nB]) * qpb;
-  }
+  double qpa = checked_edge_path(c, e, ed[0], e->aux[0], 1.0, z, col, nP, nA, cd, leak, pc, ipr,
+                                 camax, &loss);
+  double qpb = checked_edge_path(c, e, ed[1], e->aux[1], -1.0, z, col, nP, nB, cd, leak, pc,
+                                 ipr, camax, &loss);
   /* A->T opens for negative travel, B->T for positive */
-  double qat, qbt;
-  {
-    double A = edge_area(e, SE_AMAX_AT, SE_H0_AT, SE_TAB_AT, e->aux[2], -z, leak, &d);
-    int k[3] = {col, -1, -1};
-    double dA[3] = {-d, 0, 0};
-    qat = path(c, nA, nT, cd, A, k, dA);
-    loss += (c->pn[nA] - c->pn[nT]) * qat;
-  }
-  {
-    double A = edge_area(e, SE_AMAX_BT, SE_H0_BT, SE_TAB_BT, e->aux[3], z, leak, &d);
-    int k[3] = {col, -1, -1};
-    double dA[3] = {d, 0, 0};
-    qbt = path(c, nB, nT, cd, A, k, dA);
-    loss += (c->pn[nB] - c->pn[nT]) * qbt;
-  }
+  double qat = edge_path(c, e, ed[2], e->aux[2], -1.0, z, col, nA, nT, cd, leak, &loss);
+  double qbt = edge_path(c, e, ed[3], e->aux[3], 1.0, z, col, nB, nT, cd, leak, &loss);
   /* centre bypass: open in neutral, closed after close_CD either way */
-  double qbp;
-  {
-    double s = fabs(z), sgn = z >= 0 ? 1.0 : -1.0, A;
-    if (e->tab[SE_TAB_CD].n > 0) {
-      A = exh_table_eval(&e->tab[SE_TAB_CD], s, &d);
-      if (A < 0) { A = 0; d = 0; }
-    } else {
-      double r = clip01(s * e->aux[5], &d);
-      A = e->par[SE_AMAX_CD] * (1.0 - r);
-      d *= -e->par[SE_AMAX_CD] * e->aux[5];
-    }
-    int k[3] = {col, -1, -1};
-    double dA[3] = {d * sgn, 0, 0};
-    qbp = path(c, nC, nD, cd, A, k, dA);
-    loss += (c->pn[nC] - c->pn[nD]) * qbp;
-  }
+  double A = centre_area(e, SE_TAB_CD, SE_AMAX_CD, e->aux[5], z, &d);
+  double qbp = travel_path(c, nC, nD, cd, A, col, d, &loss);
   acc(c, e, 0, loss);
   if (c->sig) {
     double* s = c->sig + e->s0;
