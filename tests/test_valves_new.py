@@ -15,6 +15,7 @@ from __future__ import annotations
 import excahyd
 import pytest
 from excahyd.energy import energy_balance
+from helpers import RHO as RHO_
 from helpers import algebraic, bisect, circuit, sramp_linear, turbulent_q
 
 ROUND = 1e-12  # relative tolerance of closed-form comparisons: round-off only
@@ -254,3 +255,177 @@ def test_reducing_and_counterbalance_reject_bad_input(stmt: str, message: str) -
     """The engine names the element and parameter of what it refuses."""
     with pytest.raises(excahyd.NetlistError, match=message):
         circuit("tank T", "tank S p=1e6", "node A V=1e-4", stmt)
+
+
+# ============================================================================================
+# 3. 4/3 directional valve
+# ============================================================================================
+PP, PA_, PB_ = 9e6, 4e6, 3e6  # Pa: supply, work ports (tanks), return T at 0
+AC, CLOSE = 1.5e-4, 1.5e-3  # m^2, m: neutral-path area and closing travel (defaults)
+CENTRE_PATHS = {0: (), 1: ("P", "A", "B"), 2: ("P",), 3: ("A", "B")}  # ports joined to T
+
+
+def valve43_between_tanks(extra: str = "") -> excahyd.Circuit:
+    """valve43 V1 (no spool lag) with P, A, B, T tanks at PP, PA_, PB_, 0."""
+    return algebraic("tank T", f"tank P p={PP!r}", f"tank A p={PA_!r}", f"tank B p={PB_!r}",
+                     f"valve43 V1 P=P T=T A=A B=B tau=0 {extra}")
+
+
+@pytest.mark.parametrize("centre", [0, 1, 2, 3])
+@pytest.mark.parametrize("z", [0.0, 0.375e-3, -0.75e-3, 1.2e-3, -1.5e-3])
+def test_valve43_neutral_paths(centre: int, z: float) -> None:
+    """Each centre's neutral paths to T: area amax_centre (1 - |z|/close_centre), closed from
+    |z| = 1.5 mm; the metering edges stay shut for |z| < 1 mm (overlaps h0 = 1.5 mm for
+    P->A/P->B, 1 mm for A->T/B->T, defaults), so at these points only neutral paths flow
+    (at 1.2 mm B->T has opened too: (1.2 - 1)/9 of 2e-4 m^2 = 4.44e-6 m^2; at -1.5 mm A->T:
+    0.5/9 of 2e-4 m^2).
+
+    Hand, z = 0: tandem P->T Q = Cd 1.5e-4 sqrt(2*9e6/rho) = 0.62*1.5e-4*143.8 =
+    1.3378e-2 m^3/s, QA = QB = 0; float: QP = 0 (P blocked), QA = -Cd 1.5e-4 sqrt(2*4e6/rho),
+    QB = -Cd 1.5e-4 sqrt(2*3e6/rho); open: all three; closed: none. Round-off tolerance.
+    """
+    c = valve43_between_tanks(f"centre={centre}" + (" amax_centre=1.5e-4" if centre else ""))
+    c.set("V1.cmd", z / 0.01)
+    ac = AC * max(1.0 - abs(z) / CLOSE, 0.0)
+    on = CENTRE_PATHS[centre]
+    q = {k: turbulent_q(p, ac) if k in on else 0.0 for k, p in (("P", PP), ("A", PA_),
+                                                                 ("B", PB_))}
+    q_bt = turbulent_q(PB_, 2e-4 * max(z - 1e-3, 0.0) / 9e-3)
+    q_at = turbulent_q(PA_, 2e-4 * max(-z - 1e-3, 0.0) / 9e-3)
+    assert c["V1.QP"] == pytest.approx(q["P"], rel=ROUND, abs=1e-15)
+    assert c["V1.QA"] == pytest.approx(-q["A"] - q_at, rel=ROUND, abs=1e-15)
+    assert c["V1.QB"] == pytest.approx(-q["B"] - q_bt, rel=ROUND, abs=1e-15)
+    assert c["V1.Qc"] == pytest.approx(q["P"] + q["A"] + q["B"], rel=ROUND, abs=1e-15)
+    if centre == 3:
+        assert c["V1.QP"] == 0.0
+    if centre in (0, 2) and z > -1e-3:
+        assert c["V1.QA"] == 0.0
+    if centre == 2 and z == 0.0:
+        assert c["V1.QP"] == pytest.approx(1.3378e-2, rel=1e-4)
+
+
+Z43 = [-0.01, -0.006, -0.0025, -0.0015, 0.0015, 0.0018, 0.0025, 0.006, 0.01]
+
+
+@pytest.mark.parametrize("z", Z43)
+def test_valve43_edges_as_section(z: float) -> None:
+    """Beyond the neutral paths (|z| >= close_centre) the edges are section's: with check=1
+    the same series load check, so QA, QB, QP equal a section's with the same edges (C = D =
+    T, bypass area 0) exactly; without a check, P->A at full travel is the bare edge.
+
+    Hand (check=0, z = 10 mm): QA = Cd 1.2e-4 sqrt(2*5e6/rho) = 7.977e-3 m^3/s, QB =
+    -Cd 2e-4 sqrt(2*3e6/rho) (B->T full), QP = QA. Round-off tolerance.
+    """
+    edges = "amax_PA=1.2e-4 amax_PB=1e-4 amax_AT=2e-4 amax_BT=1.6e-4 h0_PB=2e-3 h0_BT=0.5e-3"
+    v = valve43_between_tanks(f"centre=1 check=1 chk_amax=3e-4 {edges}")
+    s = algebraic("tank T", f"tank P p={PP!r}", f"tank A p={PA_!r}", f"tank B p={PB_!r}",
+                  f"section P1 P=P T=T A=A B=B C=T D=T tau=0 amax_CD=0 chk_amax=3e-4 {edges}")
+    v.set("V1.cmd", z / 0.01)
+    s.set("P1.cmd", z / 0.01)
+    for k in ("QA", "QB", "QP"):
+        assert v[f"V1.{k}"] == s[f"P1.{k}"]
+    assert v["V1.Qc"] == 0.0
+    assert v["V1.spool"] == pytest.approx(z, rel=ROUND)
+    if z == 0.01:
+        bare = valve43_between_tanks("centre=0")
+        bare.set("V1.cmd", 1.0)
+        qa = turbulent_q(PP - PA_, 1.2e-4)
+        assert qa == pytest.approx(7.977e-3, rel=1e-3)
+        assert bare["V1.QA"] == pytest.approx(qa, rel=ROUND)
+        assert bare["V1.QP"] == pytest.approx(qa, rel=ROUND)
+        assert bare["V1.QB"] == pytest.approx(-turbulent_q(PB_, 2e-4), rel=ROUND)
+        assert v["V1.QA"] < qa  # the load check in series takes its share
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    ("centre=1.5", "parameter 'centre': 1.5 is not an integer"),
+    ("centre=4", "centre"),
+    ("centre=0 amax_centre=1e-4", "closed centre .centre=0. has no neutral paths"),
+    ("chk_amax=1e-4", "no load check .give check=1."),
+    ("h0_AT=0.02", "overlap 0.02 m must be below the stroke"),
+    ("drive=T", "'T' is not a cylinder or motor"),
+])
+def test_valve43_rejects_bad_input(extra: str, message: str) -> None:
+    with pytest.raises(excahyd.NetlistError, match=message):
+        valve43_between_tanks(extra)
+
+
+G = 9.81
+MASS = 200.0
+AA = 3.141592653589793 / 4 * 0.1**2  # 7.854e-3 m^2
+AB = AA - 3.141592653589793 / 4 * 0.05**2  # 5.890e-3 m^2
+QI = 20e-6 * 157.08 / (2 * 3.141592653589793)  # pump flow, 5.0e-4 m^3/s
+KLEAK = 0.05 * QI / 16e6  # pump leakage, m^3/(s Pa)
+RIG = """<mujoco model="valve43_rig">
+  <option timestep="0.001" integrator="implicitfast"/>
+  <extension><plugin plugin="excahyd.hydraulics"><instance name="hyd">
+    <config key="netlist" value="excahyd 1; fluid alpha=0 beta=1.5e9; tank T;
+      node P V=1e-3; node A V=5e-4; node B V=5e-4;
+      pump H1 in=T out=P D=20e-6 speed=157.08 etav=0.95 prated=16e6;
+      relief KP1 in=P out=T pcrack=15e6 pfull=16.5e6 amax=2e-5;
+      valve43 V1 P=P T=T A=A B=B centre=2 close_centre=3e-3 tau=0.02 drive=lift;
+      cylinder lift A=A B=B bore=0.1 rod=0.05 stroke=0.8 Lmin=1.0 VdA=0 VdB=0 Fpre=0 fc=0 b=0"/>
+  </instance></plugin></extension>
+  <worldbody>
+    <site name="base" pos="0 0 0"/>
+    <body name="mass" pos="0 0 1.2">
+      <joint name="z" type="slide" axis="0 0 1" range="-0.25 0.65"/>
+      <inertial pos="0 0 0" mass="200" diaginertia="1 1 1"/>
+      <site name="top" pos="0 0 0"/>
+    </body>
+  </worldbody>
+  <tendon><spatial name="lift_pins" limited="true" range="1.0 1.8" solreflimit="0.002 1">
+    <site site="base"/><site site="top"/></spatial></tendon>
+  <actuator><plugin name="lift" instance="hyd" tendon="lift_pins"/></actuator>
+</mujoco>"""
+
+
+def test_valve43_spool_drives_a_cylinder_from_mujoco_ctrl() -> None:
+    """drive=lift makes V1.cmd the command of lift's ctrl; in MuJoCo the tandem centre holds
+    the load and ctrl 1 lifts it at the pump's flow over the cap area.
+
+    Hand: ctrl 0 after equilibrate (rod side at tank pressure): A and B blocked, leak = 0: the
+    mass holds while the pump unloads P->T. P->T closes by 3 mm of travel, after P->A opens
+    at 1.5 mm, so the pump never dead-heads on the way (a closed centre would charge P to the
+    relief's 15 MPa and throw the unfrictioned mass off its oil column when the spool opens).
+    ctrl 1 (spool open after 20 tau of
+    20 ms): P->A at full area 1.2e-4 m^2 passes the pump flow with a drop of rho/2 (Q/(Cd
+    1.2e-4))^2 = 19.6 kPa, far under the relief's 15 MPa, so v = (Qi - kleak p_P)/AA with
+    pB = rho/2 (AB v/(Cd 2e-4))^2 (B->T full), pA = (m g + pB AB)/AA, p_P = pA + the P->A
+    drop: v = 0.06361 m/s (leakage 8e-4 of Qi). The speed is taken over 0.5 s after 1 s:
+    the mass rings on its oil column after the start (w_h ~ 400 rad/s, damped by the
+    integrators alone, as tests/c/throttle_checks.py's rig: qvel still varies by 1 % of v
+    at 1 s), which moves it by a few um against 32 mm of travel: tolerance 1e-3 (the
+    window means seen vary by 1e-4).
+    """
+    import mujoco
+
+    net = RIG.split('value="')[1].split('"')[0]
+    c = excahyd.Circuit(net)
+    assert c.reference("V1", "drive") == "lift"
+    assert c.actuator_info("lift").command_input == "V1.cmd"
+    m = mujoco.MjModel.from_xml_string(RIG)
+    d = mujoco.MjData(m)
+
+    def run(ctrl: float, seconds: float) -> None:
+        d.ctrl[0] = ctrl
+        for _ in range(round(seconds / m.opt.timestep)):
+            mujoco.mj_step(m, d)
+
+    excahyd.equilibrate(m, d, p_low=0.0)
+    x0 = d.qpos[0]
+    run(0.0, 0.5)
+    assert abs(d.qpos[0] - x0) < 1e-6
+    run(1.0, 1.0)
+    xa = d.qpos[0]
+    run(1.0, 0.5)
+    v = (d.qpos[0] - xa) / 0.5
+    v_hand = QI / AA
+    for _ in range(20):  # fixed point of the leakage correction (converges at once)
+        pb = RHO_ / 2 * (AB * v_hand / (0.62 * 2e-4)) ** 2
+        pa = (MASS * G + pb * AB) / AA
+        pp = pa + RHO_ / 2 * (AA * v_hand / (0.62 * 1.2e-4)) ** 2
+        v_hand = (QI - KLEAK * pp) / AA
+    assert v_hand == pytest.approx(0.06361, rel=1e-4)
+    assert v == pytest.approx(v_hand, rel=1e-3)
+    assert excahyd.read_signals(m, d)["V1.spool"] == pytest.approx(0.01, rel=1e-8)

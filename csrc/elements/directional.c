@@ -1,4 +1,5 @@
-/* Spool-driven valves: the variable orifice (2-way) and the open-centre 6-way section. */
+/* Spool-driven valves: the variable orifice (2-way), the open-centre 6-way section and the 4/3
+ * directional valve with its centre configuration. */
 #include "family.h"
 
 void exh_spool_init(const exh_model* m, const exh_elem* e, double* u, double* y, double* ds) {
@@ -274,5 +275,159 @@ const exh_type exh_type_section = {
     .setup = section_setup,
     .init = exh_spool_init,
     .eval = section_eval,
+    .ytol = exh_spool_ytol,
+};
+
+/* ======================================================================== */
+/* valve43: 4/3 directional valve, closed, open, tandem or float centre      */
+#define VALVE43_PARAMS(X)                                                                    \
+  X(V4_P, PORT("P", "supply"))                                                               \
+  X(V4_T, PORT("T", "return to tank"))                                                       \
+  X(V4_A, PORT("A", "work port A (opened from P by positive travel: extends)"))              \
+  X(V4_B, PORT("B", "work port B (opened from P by negative travel)"))                       \
+  X(V4_STROKE, NUM("stroke", "m", "spool travel at command 1 (default as section)", 0,       \
+                   0.010, 1e-4, 0.1))                                                        \
+  X(V4_CD, NUM("Cd", "-", "discharge coefficient of all paths", 0, 0.62, 0.05, 1))           \
+  X(V4_LEAK, NUM("leak", "m^2", "leakage area of each metering edge when closed", 0, 0, 0,   \
+                 1e-4))                                                                      \
+  X(V4_TAU, NUM("tau", "s", "spool time constant (first order); 0 with wn = 0: no lag", 0,   \
+                0.02, 0, 10))                                                                \
+  X(V4_WN, NUM("wn", "rad/s", "spool natural frequency (second order, overrides tau)", 0, 0, \
+               0, 1e5))                                                                      \
+  X(V4_ZETA, NUM("zeta", "-", "spool damping ratio (second order)", 0, 0.7, 0, 10))          \
+  X(V4_AMAX_PA, NUM("amax_PA", "m^2", "P->A area at full travel (default as section)", 0,    \
+                    1.2e-4, 0, 1e-2))                                                        \
+  X(V4_H0_PA, NUM("h0_PA", "m", "P->A overlap (negative = underlap)", 0, 1.5e-3, -0.05,      \
+                  0.05))                                                                     \
+  X(V4_TAB_PA, TAB("table_PA", "m:m^2", "P->A area against opening travel; replaces "        \
+                   "amax/h0"))                                                               \
+  X(V4_AMAX_PB, NUM("amax_PB", "m^2", "P->B area at full travel", 0, 1.2e-4, 0, 1e-2))       \
+  X(V4_H0_PB, NUM("h0_PB", "m", "P->B overlap", 0, 1.5e-3, -0.05, 0.05))                     \
+  X(V4_TAB_PB, TAB("table_PB", "m:m^2", "P->B area against opening travel"))                 \
+  X(V4_AMAX_AT, NUM("amax_AT", "m^2", "A->T area at full travel", 0, 2.0e-4, 0, 1e-2))       \
+  X(V4_H0_AT, NUM("h0_AT", "m", "A->T overlap", 0, 1.0e-3, -0.05, 0.05))                     \
+  X(V4_TAB_AT, TAB("table_AT", "m:m^2", "A->T area against opening travel"))                 \
+  X(V4_AMAX_BT, NUM("amax_BT", "m^2", "B->T area at full travel", 0, 2.0e-4, 0, 1e-2))       \
+  X(V4_H0_BT, NUM("h0_BT", "m", "B->T overlap", 0, 1.0e-3, -0.05, 0.05))                     \
+  X(V4_TAB_BT, TAB("table_BT", "m:m^2", "B->T area against opening travel"))                 \
+  X(V4_CENTRE, NUM("centre", "-", "neutral position (integer): 0 closed (all ports blocked), " \
+                   "1 open (P, A, B joined to T), 2 tandem (P->T open, A, B blocked), 3 float " \
+                   "(A, B -> T open, P blocked)", 0, 0, 0, 3))                               \
+  X(V4_AMAX_C, NUM("amax_centre", "m^2", "area of each neutral path at z = 0 (default as "   \
+                   "section's bypass)", 0, 1.5e-4, 0, 1e-2))                                 \
+  X(V4_CLOSE_C, NUM("close_centre", "m", "travel (either way) at which the neutral paths "   \
+                    "have closed (default: the P->A overlap)", 0, 1.5e-3, 1e-5, 0.1))        \
+  X(V4_TAB_C, TAB("table_centre", "m:m^2", "neutral-path area against |travel|; replaces "   \
+                  "amax_centre/close_centre"))                                               \
+  X(V4_CHECK, NUM("check", "-", "1: load check in series with P->A and P->B (as section's)", \
+                  0, 0, 0, 1))                                                               \
+  X(V4_CHK_PC, NUM("chk_pcrack", "Pa", "cracking pressure of the load check (as section)",   \
+                   0, 0.1e6, 0, 1e7))                                                        \
+  X(V4_CHK_PR, NUM("chk_prange", "Pa", "load-check pressure rise from cracking to fully "    \
+                   "open", 0, 0.2e6, 1e3, 1e7))                                              \
+  X(V4_CHK_AMAX, NUM("chk_amax", "m^2", "load-check area fully open", 0, 3e-4, 1e-7, 1e-2))  \
+  X(V4_DRIVE, REF("drive", "actuator", "actuator element whose MuJoCo ctrl drives this "     \
+                  "spool", EXH_ROLE_ACTUATOR))
+EXH_PARAMS(V4, VALVE43_PARAMS);
+#define VALVE43_SIGNALS(X)                                                                   \
+  X(V4_S_SPOOL, SIG("spool", "m", "spool position (positive: P->A and B->T open)",           \
+                    EXH_SIG_SPOOL))                                                          \
+  X(V4_S_QA, SIG("QA", "m^3/s", "flow out of port A (P->A less A->T, edge and neutral)",     \
+                 EXH_SIG_FLOW))                                                              \
+  X(V4_S_QB, SIG("QB", "m^3/s", "flow out of port B (P->B less B->T, edge and neutral)",     \
+                 EXH_SIG_FLOW))                                                              \
+  X(V4_S_QP, SIG("QP", "m^3/s", "supply flow in at P", EXH_SIG_FLOW))                        \
+  X(V4_S_QC, SIG("Qc", "m^3/s", "flow through the neutral paths into T", EXH_SIG_FLOW))      \
+  X(V4_S_E, SIG("E", "J", "energy dissipated in all paths", EXH_SIG_LOSS))
+EXH_SIGNALS(V4, VALVE43_SIGNALS);
+static const int valve43_edges[4][3] = {{V4_AMAX_PA, V4_H0_PA, V4_TAB_PA},
+                                        {V4_AMAX_PB, V4_H0_PB, V4_TAB_PB},
+                                        {V4_AMAX_AT, V4_H0_AT, V4_TAB_AT},
+                                        {V4_AMAX_BT, V4_H0_BT, V4_TAB_BT}};
+enum { CENTRE_CLOSED, CENTRE_OPEN, CENTRE_TANDEM, CENTRE_FLOAT };
+/* which ports have a neutral path to T, per centre: P, A, B */
+static const unsigned char centre_paths[4][3] = {{0, 0, 0}, {1, 1, 1}, {1, 0, 0}, {0, 1, 1}};
+static int valve43_setup(exh_build* b, exh_elem* e, char* err, int n) {
+  static const int integers[] = {V4_CENTRE, V4_CHECK};
+  for (int i = 0; i < COUNT(integers); i++)
+    if (e->par[integers[i]] != floor(e->par[integers[i]]))
+      return exh_elem_error(e, V4_par[integers[i]].name, err, n, "%g is not an integer",
+                            e->par[integers[i]]);
+  if (check_overlaps(e, V4_par, valve43_edges, V4_STROKE, err, n) != 0) return -1;
+  if (e->par[V4_CENTRE] == CENTRE_CLOSED) {
+    static const int neutral[] = {V4_AMAX_C, V4_CLOSE_C, V4_TAB_C};
+    for (int i = 0; i < COUNT(neutral); i++)
+      if (e->given[neutral[i]])
+        return exh_elem_error(e, V4_par[neutral[i]].name, err, n, "a closed centre (centre=0) "
+                              "has no neutral paths");
+  }
+  static const int chk[] = {V4_CHK_PC, V4_CHK_PR, V4_CHK_AMAX};
+  for (int i = 0; i < COUNT(chk); i++)
+    if (e->given[chk[i]] && e->par[V4_CHECK] == 0)
+      return exh_elem_error(e, V4_par[chk[i]].name, err, n, "no load check (give check=1)");
+  /* aux[0..3] 1/(stroke - h0) of the edges PA, PB, AT, BT, aux[4] 1/chk_prange,
+   * aux[5] 1/close_centre */
+  for (int i = 0; i < 4; i++)
+    e->aux[i] = 1.0 / (e->par[V4_STROKE] - e->par[valve43_edges[i][1]]);
+  e->aux[4] = 1.0 / e->par[V4_CHK_PR];
+  e->aux[5] = 1.0 / e->par[V4_CLOSE_C];
+  exh_claim(b, e, spool_order(e, V4_TAU, V4_WN), 1);
+  return 0;
+}
+static void valve43_eval(const exh_elem* e, exh_ctx* c) {
+  int order = spool_order(e, V4_TAU, V4_WN), col;
+  double stroke = e->par[V4_STROKE], cd = e->par[V4_CD], leak = e->par[V4_LEAK];
+  double z = spool_eval(e, c, order, stroke, V4_TAU, V4_WN, V4_ZETA, &col);
+  int nP = e->node[V4_P], nT = e->node[V4_T], nA = e->node[V4_A], nB = e->node[V4_B];
+  const int (*ed)[3] = valve43_edges;
+  double loss = 0, qpa, qpb;
+  if (e->par[V4_CHECK] > 0) {
+    double pc = e->par[V4_CHK_PC], ipr = e->aux[4], camax = e->par[V4_CHK_AMAX];
+    qpa = checked_edge_path(c, e, ed[0], e->aux[0], 1.0, z, col, nP, nA, cd, leak, pc, ipr,
+                            camax, &loss);
+    qpb = checked_edge_path(c, e, ed[1], e->aux[1], -1.0, z, col, nP, nB, cd, leak, pc, ipr,
+                            camax, &loss);
+  } else {
+    qpa = edge_path(c, e, ed[0], e->aux[0], 1.0, z, col, nP, nA, cd, leak, &loss);
+    qpb = edge_path(c, e, ed[1], e->aux[1], -1.0, z, col, nP, nB, cd, leak, &loss);
+  }
+  double qat = edge_path(c, e, ed[2], e->aux[2], -1.0, z, col, nA, nT, cd, leak, &loss);
+  double qbt = edge_path(c, e, ed[3], e->aux[3], 1.0, z, col, nB, nT, cd, leak, &loss);
+  /* neutral paths to T, each with the centre area */
+  const unsigned char* on = centre_paths[(int)e->par[V4_CENTRE]];
+  double qc[3] = {0, 0, 0};
+  if (on[0] || on[1] || on[2]) {
+    double d, A = centre_area(e, V4_TAB_C, V4_AMAX_C, e->aux[5], z, &d);
+    const int from[3] = {nP, nA, nB};
+    for (int i = 0; i < 3; i++)
+      if (on[i]) qc[i] = travel_path(c, from[i], nT, cd, A, col, d, &loss);
+  }
+  acc(c, e, 0, loss);
+  if (c->sig) {
+    double* s = c->sig + e->s0;
+    s[V4_S_SPOOL] = z; s[V4_S_QA] = qpa - qat - qc[1]; s[V4_S_QB] = qpb - qbt - qc[2];
+    s[V4_S_QP] = qpa + qpb + qc[0]; s[V4_S_QC] = qc[0] + qc[1] + qc[2];
+    s[V4_S_E] = accv(c, e, 0);
+  }
+}
+const exh_type exh_type_valve43 = {
+    .name = "valve43",
+    .doc = "4/3 directional valve (P, T, A, B) with its centre configuration. Spool travel z "
+    "(m) follows `cmd*stroke` through the spool dynamics of `section`; the metering edges "
+    "are those of `section`: P->A and B->T open for z > 0, P->B and A->T for z < 0, `S = "
+    "amax clip((s - h0)/(stroke - h0), 0, 1) + leak` with s = z or -z, or a table against "
+    "s; with `check=1` P->A and P->B pass a load check in series (`1/A^2 = 1/A_edge^2 + "
+    "1/A_check^2`, check area from its own pressure drop). The neutral position (`centre`) "
+    "adds paths to T that are open at z = 0 with `amax_centre` and close linearly by |z| = "
+    "`close_centre` (or `table_centre` against |z|): closed centre (0) none, all ports "
+    "blocked; open (1) P->T, A->T and B->T, so all ports are joined through T; tandem (2) "
+    "P->T, unloading the pump with A and B blocked; float (3) A->T and B->T, the actuator "
+    "free with P blocked. Each path follows the orifice law; the loss is the sum of dp Q "
+    "over all paths. `drive=` names the actuator whose MuJoCo ctrl drives the spool.",
+    .roles = EXH_ROLE_SPOOL,
+    EXH_TYPE_PARAMS(V4), EXH_TYPE_SIGNALS(V4), EXH_TYPE_INPUTS(SPOOL),
+    .setup = valve43_setup,
+    .init = exh_spool_init,
+    .eval = valve43_eval,
     .ytol = exh_spool_ytol,
 };

@@ -5,9 +5,9 @@
 #include "family.h"
 
 #define EXH_TYPES(X)                                                                         \
-  X(header) X(fluid) X(solver) X(tank) X(node) X(orifice) X(varorifice) X(section) X(check)  \
-  X(relief) X(overload) X(holding) X(reducing) X(counterbalance) X(pump) X(varpump)         \
-  X(cylinder) X(motor)
+  X(header) X(fluid) X(solver) X(tank) X(node) X(orifice) X(varorifice) X(section)           \
+  X(valve43) X(check) X(relief) X(overload) X(holding) X(reducing) X(counterbalance) X(pump) \
+  X(varpump) X(cylinder) X(motor)
 #ifndef EXH_EXTRA_TYPES
 #define EXH_EXTRA_TYPES(X)
 #endif
