@@ -16,7 +16,7 @@ import excahyd
 import pytest
 from excahyd.energy import energy_balance
 from helpers import RHO as RHO_
-from helpers import algebraic, bisect, circuit, sramp_linear, turbulent_q
+from helpers import algebraic, bisect, circuit, series_area, sramp_linear, turbulent_q
 
 ROUND = 1e-12  # relative tolerance of closed-form comparisons: round-off only
 
@@ -250,8 +250,10 @@ def test_counterbalance_meters_a_pushed_load_with_pilot_node() -> None:
     ("reducing R1 P=S A=A amax=1e-5", "pset"),
     ("counterbalance CB1 load=A valve=A pset=8e6 amax=1e-5", "port 'valve' is the node of"),
     ("counterbalance CB1 load=A valve=S pset=8e6 amax=1e-5 ratio=-1", "ratio"),
+    ("regen RG1 rod=A cap=A pcut=3e6 amax=1e-5", "port 'cap' is the node of port 'rod'"),
+    ("regen RG1 rod=A cap=S amax=1e-5", "pcut"),
 ])
-def test_reducing_and_counterbalance_reject_bad_input(stmt: str, message: str) -> None:
+def test_pressure_valves_reject_bad_input(stmt: str, message: str) -> None:
     """The engine names the element and parameter of what it refuses."""
     with pytest.raises(excahyd.NetlistError, match=message):
         circuit("tank T", "tank S p=1e6", "node A V=1e-4", stmt)
@@ -429,3 +431,115 @@ def test_valve43_spool_drives_a_cylinder_from_mujoco_ctrl() -> None:
     assert v_hand == pytest.approx(0.06361, rel=1e-4)
     assert v == pytest.approx(v_hand, rel=1e-3)
     assert excahyd.read_signals(m, d)["V1.spool"] == pytest.approx(0.01, rel=1e-8)
+
+
+# ============================================================================================
+# 4. Regeneration valve
+# ============================================================================================
+RG = "pcut=3e6 prange=1e6 amax=1e-4"  # ck_amax 3e-4, ck_pcrack 0.1 MPa, ck_prange 0.2 MPa
+
+
+def regen_between(p_rod: float, p_cap: float, p_pilot: float | None,
+                  params: str = RG) -> excahyd.Circuit:
+    pilot = [] if p_pilot is None else [f"tank X p={p_pilot!r}"]
+    return algebraic("tank T", f"tank R p={p_rod!r}", f"tank C p={p_cap!r}", *pilot,
+                     f"regen RG1 rod=R cap=C {'pilot=X ' if pilot else ''}{params}")
+
+
+@pytest.mark.parametrize(("p_pilot", "frac"), [(0.0, 1.0), (2.9e6, 1.0), (3.5e6, 0.5),
+                                                (4.0e6, 0.0), (8e6, 0.0)])
+def test_regen_selector_cuts_under_load(p_pilot: float, frac: float) -> None:
+    """Rod 6 MPa -> cap 4 MPa (dp 2 MPa: check fully open, >> 0.3 MPa) through amax A_sel in
+    series with the check's 3e-4 m^2; the selector A_sel = amax sramp((pcut + prange -
+    p_pilot)/prange) is open below pcut = 3 MPa, half at 3.5 MPa, shut from 4 MPa.
+
+    Hand, open: series(1e-4, 3e-4) = 3e-8/sqrt(1e-7) = 9.487e-5 m^2, Q = 0.62*9.487e-5
+    sqrt(4e6/870) = 3.988e-3 m^3/s. Round-off tolerance; shut: Q = 0 exactly.
+    """
+    c = regen_between(6e6, 4e6, p_pilot)
+    a_sel = 1e-4 * sramp_linear(frac, 0.05) if frac > 0 else 0.0
+    q = turbulent_q(2e6, series_area(a_sel, 3e-4)) if a_sel > 0 else 0.0
+    assert c["RG1.Q"] == pytest.approx(q, rel=ROUND, abs=1e-15)
+    assert c["RG1.open"] == pytest.approx(frac, rel=ROUND)
+    if frac == 1.0:
+        assert q == pytest.approx(3.988e-3, rel=1e-3)
+    if frac == 0.0:
+        assert c["RG1.Q"] == 0.0
+
+
+def test_regen_check_and_default_pilot() -> None:
+    """The check passes rod -> cap only: cap above rod, or dp below ck_pcrack = 0.1 MPa, gives
+    Q = 0 exactly; dp = 0.2 MPa opens it half (u = 0.5: sramp with corners 0.1 (0.5 - 0.05)/
+    0.9 = 0.5): series(1e-4, 1.5e-4). Without pilot the selector senses the cap line: cap at
+    4 MPa >= pcut + prange = 4 MPa shuts it; with pcut = 5 MPa it is open. Round-off.
+    """
+    assert regen_between(4e6, 6e6, 0.0)["RG1.Q"] == 0.0
+    assert regen_between(4.05e6, 4e6, 0.0, RG.replace("pcut=3e6", "pcut=5e6"))["RG1.Q"] == 0.0
+    c = regen_between(1.2e6, 1e6, 0.0)
+    assert c["RG1.Q"] == pytest.approx(turbulent_q(0.2e6, series_area(1e-4, 1.5e-4)),
+                                       rel=ROUND)
+    assert regen_between(6e6, 4e6, None)["RG1.Q"] == 0.0
+    c = regen_between(6e6, 4e6, None, RG.replace("pcut=3e6", "pcut=5e6"))
+    assert c["RG1.Q"] == pytest.approx(turbulent_q(2e6, series_area(1e-4, 3e-4)), rel=ROUND)
+
+
+def test_regen_feeds_the_rod_oil_to_the_cap() -> None:
+    """A cylinder extending at v = 0.05 m/s with its rod line closed but for the regeneration
+    valve: the rod's AB v = 2.945e-4 m^3/s goes to the cap, the supply (a 5 MPa tank through a
+    1e-5 m^2 orifice) adds only (AA - AB) v = 9.82e-5 m^3/s, as a differential cylinder.
+
+    Hand: p_S - p_A = rho/2 ((AA - AB) v/(Cd 1e-5))^2 = 435*15.84^2 = 0.1091 MPa; regen area
+    series(1e-5, 3e-4) = 9.9944e-6 m^2 (selector open: pilot at 0; check open: the drop
+    below >> 0.3 MPa): p_B - p_A = rho/2 (AB v/(Cd 9.9944e-6))^2 = 435*47.53^2 = 0.983 MPa.
+    Time: node B C = VB/beta = (5e-5 + AB*0.6)/1.5e9 = 2.4e-12, G = Q/(2 dp) = 1.5e-10:
+    tau = 0.016 s; node A: C = 1.1e-12, G = 4.5e-10 + 1.5e-10: 2e-3 s. 0.4 s is 25 tau of the
+    slowest (exp(-25) = 1e-11). Tolerance 1e-6 (Newton). Energy: the supply tank's E (in the
+    stored part) pays the losses and the cylinder's work: the books close to round-off.
+    """
+    aa = 3.141592653589793 / 4 * 0.1**2
+    ab = aa - 3.141592653589793 / 4 * 0.05**2
+    v = 0.05
+    c = circuit("fluid alpha=0", "tank T", "tank S p=5e6", "tank X",
+                "node A V=1e-5 p0=4.9e6", "node B V=1e-5 p0=5.9e6",
+                "orifice OS in=S out=A area=1e-5",
+                "cylinder C1 A=A B=B bore=0.1 rod=0.05 stroke=0.8 x0=0.2 VdA=5e-5 VdB=5e-5",
+                "regen RG1 rod=B cap=A pilot=X pcut=3e6 amax=1e-5")
+    c.set("C1.v", v)
+    c.step(1e-3, 400)
+    pa = 5e6 - RHO_ / 2 * ((aa - ab) * v / (0.62 * 1e-5)) ** 2
+    pb = pa + RHO_ / 2 * (ab * v / (0.62 * series_area(1e-5, 3e-4))) ** 2
+    assert 5e6 - pa == pytest.approx(0.1091e6, rel=1e-3)
+    assert pb - pa == pytest.approx(0.983e6, rel=1e-3)
+    assert c["A.p"] == pytest.approx(pa, rel=1e-6)
+    assert c["B.p"] == pytest.approx(pb, rel=1e-6)
+    assert c["RG1.Q"] == pytest.approx(ab * v, rel=1e-6)
+    assert c["OS.Q"] == pytest.approx((aa - ab) * v, rel=1e-6)
+    b = energy_balance(c.signals(), c)
+    assert b.losses["RG1"] > 0
+    assert abs(b.residual) <= 1e-9 * sum(b.losses.values())
+
+
+@pytest.mark.parametrize("centre", [0, 1, 2, 3])
+def test_valve43_energy_books_close(centre: int) -> None:
+    """A pump feeds valve43 (each centre, load check on) driving a cylinder at a prescribed
+    speed, its spool swept both ways: pump work = losses + actuator work + stored energy
+    (tanks included) to round-off, as tests/test_conservation.py shows for the shipped types
+    (tolerance 1e-9 of the pump work), and the valve dissipates (its E > 0)."""
+    import math
+
+    c = circuit("fluid alpha=0", "solver rtol=1e-9", "tank T", "node P V=1e-3",
+                "node A V=1e-4", "node B V=1e-4",
+                "pump H1 in=T out=P D=20e-6 speed=157.08",
+                "relief KP1 in=P out=T pcrack=15e6 pfull=16.5e6 amax=2e-5",
+                f"valve43 V1 P=P T=T A=A B=B centre={centre} check=1"
+                + (" amax_centre=1e-4" if centre else ""),
+                "cylinder C1 A=A B=B bore=0.1 rod=0.05 stroke=0.8 x0=0.4")
+    for i in range(300):
+        t = i * 1e-3
+        c.set("V1.cmd", math.sin(2 * math.pi * 2 * t))
+        c.set("C1.v", 0.02 * math.sin(2 * math.pi * 2 * t))
+        c.step(1e-3)
+    b = energy_balance(c.signals(), c)
+    assert b.pump_work > 100.0
+    assert b.losses["V1"] > 0
+    assert abs(b.residual) <= 1e-9 * b.pump_work

@@ -9,23 +9,6 @@ void exh_spool_init(const exh_model* m, const exh_elem* e, double* u, double* y,
 double exh_spool_ytol(const exh_elem* e, int k) { return k == 1 ? 1e-6 : 1e-9; }
 EXH_INPUTS(SPOOL, EXH_CMD_INPUTS);
 
-/* series combination of a metering edge a1 and the load check a2 */
-static double series_area(double a1, double a2, double* d1, double* d2, int jac) {
-  double s = a1 * a1 + a2 * a2;
-  if (!(a1 > 0) || !(a2 > 0)) {
-    *d1 = a2 > 0 && !(a1 > 0) ? 1.0 : 0.0; /* slope at a1 = 0 is 1 (a2 > 0) */
-    *d2 = a1 > 0 && !(a2 > 0) ? 1.0 : 0.0;
-    return 0.0;
-  }
-  double r = sqrt(s);
-  if (jac) {
-    *d1 = a2 * a2 * a2 / (s * r);
-    *d2 = a1 * a1 * a1 / (s * r);
-  } else {
-    *d1 = *d2 = 0.0; /* not needed without a Jacobian */
-  }
-  return a1 * a2 / r;
-}
 /* ---- the paths of spool valves (section, valve43) ----------------------------------------- */
 /* a path a -> b whose area A depends on the spool travel only (column col, dA/dz = dadz);
  * its loss is added to *loss; returns the flow */

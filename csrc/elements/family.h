@@ -114,6 +114,24 @@ static inline double open_area(double dp, double pc, double ipr, double amax, do
   return amax * r + leak;
 }
 
+/* Two orifices in series (a metering edge a1 and a check a2): 1/A^2 = 1/a1^2 + 1/a2^2;
+ * dA/da1, dA/da2 in d1, d2 (only with jac; 0 otherwise) */
+static inline double series_area(double a1, double a2, double* d1, double* d2, int jac) {
+  double s = a1 * a1 + a2 * a2;
+  if (!(a1 > 0) || !(a2 > 0)) {
+    *d1 = a2 > 0 && !(a1 > 0) ? 1.0 : 0.0; /* slope at a1 = 0 is 1 (a2 > 0) */
+    *d2 = a1 > 0 && !(a2 > 0) ? 1.0 : 0.0;
+    return 0.0;
+  }
+  double r = sqrt(s);
+  if (jac) {
+    *d1 = a2 * a2 * a2 / (s * r);
+    *d2 = a1 * a1 * a1 / (s * r);
+  } else {
+    *d1 = *d2 = 0.0; /* not needed without a Jacobian */
+  }
+  return a1 * a2 / r;
+}
 /* ---- spools (directional.c's section and varorifice, and any spool-driven type) ---------- */
 /* order: 0 (spool = command), 1 (time constant tau), 2 (wn, zeta). */
 static inline int spool_order(const exh_elem* e, int ktau, int kwn) {

@@ -1,5 +1,5 @@
 /* Pressure-controlled valves that hold a pressure or meter a load: the pressure-reducing
- * valve and the counterbalance (over-centre) valve. */
+ * valve, the counterbalance (over-centre) valve and the regeneration valve. */
 #include "family.h"
 
 /* two flow ports of e must be different nodes */
@@ -182,4 +182,78 @@ const exh_type exh_type_counterbalance = {
     EXH_TYPE_PARAMS(CB), EXH_TYPE_SIGNALS(CB),
     .setup = counterbalance_setup,
     .eval = counterbalance_eval,
+};
+
+/* ======================================================================== */
+/* regen: regeneration valve (rod -> cap) with a pressure-piloted cut-off    */
+#define REGEN_PARAMS(X)                                                                      \
+  X(RG_ROD, PORT("rod", "rod-side line (regeneration flow leaves it)"))                       \
+  X(RG_CAP, PORT("cap", "cap-side line (regeneration flow joins the supply to it)"))         \
+  X(RG_PILOT, SENSE("pilot", "pilot of the selector (e.g. the pump line); without it the "   \
+                    "selector senses the cap line"))                                         \
+  X(RG_PCUT, NUM("pcut", "Pa", "selector pilot pressure at which the regeneration path "     \
+                 "starts to close (regeneration off under load)", 1, 0, 0, 1e9))             \
+  X(RG_PRANGE, NUM("prange", "Pa", "further pilot pressure until it has closed (default an " \
+                   "estimate)", 0, 1e6, 1e2, 1e8))                                           \
+  X(RG_AMAX, NUM("amax", "m^2", "regeneration metering area with the selector open", 1, 0,   \
+                 1e-9, 1))                                                                   \
+  X(RG_CK_PC, NUM("ck_pcrack", "Pa", "check cracking pressure p_rod - p_cap (default as "    \
+                  "section's load check)", 0, 0.1e6, 0, 1e7))                                \
+  X(RG_CK_PR, NUM("ck_prange", "Pa", "check pressure rise to fully open (default as "        \
+                  "check)", 0, 0.2e6, 1e2, 1e7))                                             \
+  X(RG_CK_AMAX, NUM("ck_amax", "m^2", "check area fully open (default as section's load "    \
+                    "check)", 0, 3e-4, 1e-9, 1))                                             \
+  X(RG_LEAK, NUM("leak", "m^2", "leakage area when closed", 0, 0, 0, 1e-4))                  \
+  X(RG_CD, NUM("Cd", "-", "discharge coefficient", 0, 0.62, 0.05, 1))                        \
+  X(RG_SMOOTH, NUM("smooth", "-", "width of the smoothed corners of the selector, fraction " \
+                   "of prange (default as relief)", 0, 0.05, 0, 0.45))
+EXH_PARAMS(RG, REGEN_PARAMS);
+#define REGEN_SIGNALS(X)                                                                     \
+  X(RG_S_Q, SIG("Q", "m^3/s", "regeneration flow rod -> cap", EXH_SIG_FLOW))                 \
+  X(RG_S_DP, SIG("dp", "Pa", "p_rod - p_cap", EXH_SIG_PRESSURE))                             \
+  X(RG_S_OPEN, SIG("open", "-", "selector opening 0..1", EXH_SIG_OTHER))                     \
+  X(RG_S_E, SIG("E", "J", "energy dissipated", EXH_SIG_LOSS))
+EXH_SIGNALS(RG, REGEN_SIGNALS);
+static int regen_setup(exh_build* b, exh_elem* e, char* err, int n) {
+  if (distinct_ports(e, RG_par, RG_ROD, RG_CAP, err, n)) return -1;
+  /* aux[0] 1/prange, aux[1] 1/ck_prange */
+  e->aux[0] = 1.0 / e->par[RG_PRANGE];
+  e->aux[1] = 1.0 / e->par[RG_CK_PR];
+  exh_claim(b, e, 0, 1);
+  return 0;
+}
+static void regen_eval(const exh_elem* e, exh_ctx* c) {
+  int nR = e->node[RG_ROD], nC = e->node[RG_CAP];
+  int nX = e->node[RG_PILOT] >= 0 ? e->node[RG_PILOT] : nC;
+  double dp = c->pn[nR] - c->pn[nC], dm, dr, d1, d2;
+  /* selector: open below pcut, shut from pcut + prange (open_area used the other way) */
+  double am = open_area(e->par[RG_PCUT] + e->par[RG_PRANGE] - c->pn[nX], 0.0, e->aux[0],
+                        e->par[RG_AMAX], 0.0, e->par[RG_SMOOTH], &dm);
+  double r = exh_sramp((dp - e->par[RG_CK_PC]) * e->aux[1], 0.1, &dr);
+  double ak = e->par[RG_CK_AMAX] * r, dak = e->par[RG_CK_AMAX] * dr * e->aux[1];
+  double A = series_area(am, ak, &d1, &d2, c->J != NULL) + e->par[RG_LEAK];
+  int k[3] = {exh_py(c, nR), exh_py(c, nC), exh_py(c, nX)};
+  double dA[3] = {d2 * dak, -d2 * dak, -d1 * dm};
+  double q = path(c, nR, nC, e->par[RG_CD], A, k, dA);
+  acc(c, e, 0, dp * q);
+  if (c->sig) {
+    double* s = c->sig + e->s0;
+    s[RG_S_Q] = q; s[RG_S_DP] = dp; s[RG_S_OPEN] = am / e->par[RG_AMAX];
+    s[RG_S_E] = accv(c, e, 0);
+  }
+}
+const exh_type exh_type_regen = {
+    .name = "regen",
+    .doc = "Regeneration valve between a cylinder's rod line and its cap line: the rod side's "
+    "oil joins the supply to the cap side (faster extension, e.g. arm-in) through a metering "
+    "area and a check in series, `1/A^2 = 1/A_m^2 + 1/A_check^2`, `A = that + leak`, flow "
+    "rod -> cap as `orifice`. The check opens with `p_rod - p_cap`: `A_check = ck_amax "
+    "sramp((p_rod - p_cap - ck_pcrack)/ck_prange)` (corners 0.1), so oil never flows cap -> "
+    "rod. A selector piloted by `pilot` (the cap line when not given) cuts regeneration "
+    "under load: `A_m = amax sramp((pcut + prange - p_pilot)/prange)` with corners of width "
+    "`smooth`, open below `pcut`, shut from `pcut + prange`. Loss `(p_rod - p_cap) Q`.",
+    .roles = EXH_ROLE_WORKLINE,
+    EXH_TYPE_PARAMS(RG), EXH_TYPE_SIGNALS(RG),
+    .setup = regen_setup,
+    .eval = regen_eval,
 };

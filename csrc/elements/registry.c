@@ -6,8 +6,8 @@
 
 #define EXH_TYPES(X)                                                                         \
   X(header) X(fluid) X(solver) X(tank) X(node) X(orifice) X(varorifice) X(section)           \
-  X(valve43) X(check) X(relief) X(overload) X(holding) X(reducing) X(counterbalance) X(pump) \
-  X(varpump) X(cylinder) X(motor)
+  X(valve43) X(check) X(relief) X(overload) X(holding) X(reducing) X(counterbalance)         \
+  X(regen) X(pump) X(varpump) X(cylinder) X(motor)
 #ifndef EXH_EXTRA_TYPES
 #define EXH_EXTRA_TYPES(X)
 #endif
