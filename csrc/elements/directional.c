@@ -300,7 +300,7 @@ const exh_type exh_type_section = {
                    "section's bypass)", 0, 1.5e-4, 0, 1e-2))                                 \
   X(V4_CLOSE_C, NUM("close_centre", "m", "travel (either way) at which the neutral paths "   \
                     "have closed (default: the P->A overlap)", 0, 1.5e-3, 1e-5, 0.1))        \
-  X(V4_TAB_C, TAB("table_centre", "m:m^2", "neutral-path area against |travel|; replaces "   \
+  X(V4_TAB_C, TAB("table_centre", "m:m^2", "neutral-path area against abs(travel); replaces "   \
                   "amax_centre/close_centre"))                                               \
   X(V4_CHECK, NUM("check", "-", "1: load check in series with P->A and P->B (as section's)", \
                   0, 0, 0, 1))                                                               \
@@ -406,7 +406,9 @@ const exh_type exh_type_valve43 = {
     "blocked; open (1) P->T, A->T and B->T, so all ports are joined through T; tandem (2) "
     "P->T, unloading the pump with A and B blocked; float (3) A->T and B->T, the actuator "
     "free with P blocked. Each path follows the orifice law; the loss is the sum of dp Q "
-    "over all paths. `drive=` names the actuator whose MuJoCo ctrl drives the spool.",
+    "over all paths. `drive=` names the actuator whose MuJoCo ctrl drives the spool. The "
+    "defaults of stroke and edges are `section`'s: a 20 t excavator's main control valve, "
+    "estimated (stroke 9-12 mm, P->A 80-200 mm^2 and A->T 150-300 mm^2 at full stroke).",
     .roles = EXH_ROLE_SPOOL,
     EXH_TYPE_PARAMS(V4), EXH_TYPE_SIGNALS(V4), EXH_TYPE_INPUTS(SPOOL),
     .setup = valve43_setup,
