@@ -110,11 +110,12 @@ const exh_type exh_type_reducing = {
                  1e9))                                                                       \
   X(CB_PRANGE, NUM("prange", "Pa", "rise of the opening pressure from cracking to fully "    \
                    "open (default an estimate)", 0, 2e6, 1e2, 1e8))                          \
-  X(CB_RATIO, NUM("ratio", "-", "pilot ratio: pilot area / load area of the poppet "         \
-                  "(Sun Hydraulics: 3, 4.5 standard, 10)", 0, 4.5, 0, 100))                  \
+  X(CB_RATIO, NUM("ratio", "-", "pilot ratio: pilot area / load area of the poppet (Sun "   \
+                  "Hydraulics' counterbalance cartridges: 3:1 and 4.5:1 among others)", 0,   \
+                  4.5, 0, 100))                                                              \
   X(CB_AMAX, NUM("amax", "m^2", "load -> valve area fully open", 1, 0, 1e-9, 1))             \
   X(CB_CK_PC, NUM("ck_pcrack", "Pa", "check cracking pressure p_valve - p_load (Sun "        \
-                  "Hydraulics' standard check: 1.7 bar)", 0, 0.17e6, 0, 1e7))                \
+                  "Hydraulics' recommended check: 1.7 bar)", 0, 0.17e6, 0, 1e7))                \
   X(CB_CK_PR, NUM("ck_prange", "Pa", "check pressure rise to fully open (default as check)", \
                   0, 0.2e6, 1e2, 1e7))                                                       \
   X(CB_CK_AMAX, NUM("ck_amax", "m^2", "check area fully open; 0 (default): amax", 0, 0, 0,   \
