@@ -33,7 +33,7 @@ set(EXH_ELEMENTS
   csrc/elements/statements.c csrc/elements/valves.c csrc/elements/directional.c
   csrc/elements/pumps.c csrc/elements/actuators.c csrc/elements/registry.c)
 set(EXH_SOURCES
-  csrc/fluid.c ${EXH_ELEMENTS} csrc/netlist.c csrc/model.c csrc/layout.c csrc/solver.c
+  csrc/fluid.c ${EXH_ELEMENTS} csrc/netlist.c csrc/units.c csrc/model.c csrc/layout.c csrc/solver.c
   csrc/sparse.c csrc/api.c csrc/override.c csrc/loadcheck.c csrc/plugin.c)
 
 # A build with extra element types (a contributor's family file, or the test of adding a

@@ -8,7 +8,8 @@
  * No allocation happens while stepping, and no global state exists, so the
  * same inputs give bit-identical results in any thread.
  *
- * Units are SI throughout: Pa (gauge), m, m^2, m^3, m^3/s, s, rad/s, N, N*m, J.
+ * Units are SI throughout: Pa (gauge), m, m^2, m^3, m^3/s, s, rad/s, N, N*m, J. Netlist
+ * values may carry a unit ("330bar"), converted to SI as they are read (exh_value_si).
  */
 #ifndef EXCAHYD_EXH_H_
 #define EXCAHYD_EXH_H_
@@ -54,8 +55,9 @@ EXH_API int exh_plugin_timing(const void* mjdata, int instance, double* compute_
 EXH_API exh_model* exh_model_new(const char* text, const char* source, char* err, int errlen);
 EXH_API void exh_model_free(exh_model* m);
 
-/* Override one parameter, "element.parameter" = value text (a number or a
- * table "[x:y, ...]"), on a source netlist, re-validating the element. The
+/* Override one parameter, "element.parameter" = value text (a number, with an optional
+ * unit as in the netlist, "330bar", or a table "[x:y, ...]"; whitespace is removed), on a
+ * source netlist, re-validating the element. The
  * result is a new model; the old one is untouched. NULL and err on failure. */
 EXH_API exh_model* exh_model_override(const exh_model* m, const char* key, const char* value,
                                       char* err, int errlen);
@@ -261,6 +263,22 @@ EXH_API int exh_param_info(int t, int k, const char** name, const char** unit,
                            double* lo, double* hi);
 EXH_API int exh_type_nsignal(int t);
 EXH_API int exh_type_signal(int t, int k, const char** name, const char** unit, const char** doc);
+
+/* ---- units of parameter values (docs/netlist.md, Units) ------------------- */
+/* A value as the netlist writes it, a number with an optional unit ("330bar", "2000rpm",
+ * "16.5e6"), converted to SI unit `unit` (a parameter's unit string, "Pa"), as the parser
+ * does. 0, or -1 with a message in err (not a number, an unknown unit, a unit of another
+ * quantity). */
+EXH_API int exh_value_si(const char* text, const char* unit, double* out, char* err,
+                         int errlen);
+/* The table of accepted units: spelling ("bar"), the SI unit it converts to ("Pa"), what that
+ * measures ("a pressure"), the conversion (the number's decimal exponent shifted by pow10,
+ * then * mul / div), the factor as documented ("1e5", "2 pi / 60"), and whether excahyd info
+ * shows values of that quantity in it. 0, or -1 for a bad index. */
+EXH_API int exh_nunit(void);
+EXH_API int exh_unit_info(int k, const char** spelling, const char** si, const char** quantity,
+                          int* pow10, double* mul, double* div, const char** exact,
+                          int* shown);
 
 #ifdef __cplusplus
 }

@@ -444,9 +444,26 @@ typedef struct exh_stmt_ {
 /* Splits text into statements. Returns count >= 0, or -1 with err. */
 int exh_parse_text(const char* text, const char* source, exh_stmt** out, char* err, int errlen);
 void exh_free_stmts(exh_stmt* s, int n);
-/* parse "[x:y, x:y, ...]" into newly allocated arrays; -1 with a reason */
-int exh_parse_table(const char* val, double** xs, double** ys, int* n, const char** why);
+/* parse "[x:y, x:y, ...]" into newly allocated arrays, each number with an optional unit
+ * checked against its column's SI unit (`unit` "m:m^2"); -1 with a reason in why */
+int exh_parse_table(const char* val, const char* unit, double** xs, double** ys, int* n,
+                    char* why, int whylen);
+/* a plain number (no unit, no nan/inf/hex): 0, or -1 */
 int exh_parse_number(const char* val, double* out);
+/* edit distance of two short strings (99 beyond 40 characters), for "did you mean" */
+int exh_editdist(const char* a, const char* b);
+
+/* ---- units (units.c) -------------------------------------------------------- */
+/* A value with an optional unit into SI unit `si` (a parameter table's unit string); `what`
+ * names the parameter in messages ("pcrack"). 0: a plain number; 1: converted from a unit;
+ * -1: no number (why says so); -2: an unknown unit or one of another quantity (why names
+ * both units, with a did-you-mean). */
+int exh_parse_value(const char* val, const char* si, const char* what, double* out, char* why,
+                    int whylen);
+/* what an SI unit measures ("a pressure"), NULL for a unit without a name */
+const char* exh_quantity(const char* si);
+/* 1 when s is an accepted unit spelling */
+int exh_is_unit(const char* s);
 
 /* builds a model from statements (takes ownership of them) */
 exh_model* exh_build_model(exh_stmt* st, int nst, const char* source, char* err, int errlen);

@@ -48,23 +48,6 @@ void exh_claim(exh_build* b, exh_elem* e, int ny, int nacc) {
   e->nacc = nacc;
 }
 
-/* edit distance for "did you mean" */
-static int editdist(const char* a, const char* b) {
-  int la = (int)strlen(a), lb = (int)strlen(b);
-  if (la > 40 || lb > 40) return 99;
-  int d[41][41];
-  for (int i = 0; i <= la; i++) d[i][0] = i;
-  for (int j = 0; j <= lb; j++) d[0][j] = j;
-  for (int i = 1; i <= la; i++)
-    for (int j = 1; j <= lb; j++) {
-      int c = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
-      if (d[i - 1][j] + 1 < c) c = d[i - 1][j] + 1;
-      if (d[i][j - 1] + 1 < c) c = d[i][j - 1] + 1;
-      d[i][j] = c;
-    }
-  return d[la][lb];
-}
-
 static const exh_type* find_type(const char* name) {
   for (int i = 0; i < exh_ntypes; i++)
     if (strcmp(exh_types[i]->name, name) == 0) return exh_types[i];
@@ -197,18 +180,22 @@ static int read_param(exh_build* b, exh_elem* e, const exh_stmt* s, int kv, int 
   const exh_param_def* pd = &t->params[k];
   if (pd->kind == EXH_PNUM) {
     double v;
-    if (exh_parse_number(val, &v) != 0)
-      return serr(s, source, err, errlen, "parameter '%s': '%s' is not a finite number (SI "
-                  "units, e.g. 16.5e6)", key, val);
-    if (v < pd->lo || v > pd->hi)
+    char why[512];
+    int r = exh_parse_value(val, pd->unit, key, &v, why, (int)sizeof why);
+    if (r < 0) return serr(s, source, err, errlen, "parameter '%s': %s", key, why);
+    if (v < pd->lo || v > pd->hi) {
+      if (r == 1) /* given with a unit: the value in SI and as given */
+        return serr(s, source, err, errlen, "parameter '%s': %g %s (given as %s) is outside "
+                    "the valid range [%g, %g]", key, v, pd->unit, val, pd->lo, pd->hi);
       return serr(s, source, err, errlen, "parameter '%s': %g %s is outside the valid range "
                   "[%g, %g]", key, v, pd->unit, pd->lo, pd->hi);
+    }
     e->par[k] = v;
   } else if (pd->kind == EXH_PTABLE) {
     double *xs, *ys;
     int n;
-    const char* why = NULL;
-    if (exh_parse_table(val, &xs, &ys, &n, &why) != 0)
+    char why[512];
+    if (exh_parse_table(val, pd->unit, &xs, &ys, &n, why, (int)sizeof why) != 0)
       return serr(s, source, err, errlen, "parameter '%s': %s", key, why);
     /* move into the model's pool; tables are stored as offsets until the pool is final
      * (fix_tables) */
@@ -259,7 +246,7 @@ static int read_statement(exh_build* b, const exh_stmt* s, int* nsingle, char* e
     int bd = 99;
     for (int k = 0; k < exh_ntypes; k++) {
       if (exh_types[k]->roles & EXH_ROLE_HEADER) continue;
-      int d = editdist(s->type, exh_types[k]->name);
+      int d = exh_editdist(s->type, exh_types[k]->name);
       if (d < bd) { bd = d; best = exh_types[k]->name; }
     }
     if (t) return serr(s, source, err, errlen, "the format header may appear only first");
@@ -293,7 +280,7 @@ static int read_statement(exh_build* b, const exh_stmt* s, int* nsingle, char* e
       const char* best = NULL;
       int bd = 99;
       for (int j = 0; j < t->nparam; j++) {
-        int d = editdist(key, t->params[j].name);
+        int d = exh_editdist(key, t->params[j].name);
         if (d < bd) { bd = d; best = t->params[j].name; }
       }
       if (bd <= 2)

@@ -75,6 +75,23 @@ void exh_free_stmts(exh_stmt* s, int n) {
   free(s);
 }
 
+/* edit distance for "did you mean" */
+int exh_editdist(const char* a, const char* b) {
+  int la = (int)strlen(a), lb = (int)strlen(b);
+  if (la > 40 || lb > 40) return 99;
+  int d[41][41];
+  for (int i = 0; i <= la; i++) d[i][0] = i;
+  for (int j = 0; j <= lb; j++) d[0][j] = j;
+  for (int i = 1; i <= la; i++)
+    for (int j = 1; j <= lb; j++) {
+      int c = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
+      if (d[i - 1][j] + 1 < c) c = d[i - 1][j] + 1;
+      if (d[i][j - 1] + 1 < c) c = d[i][j - 1] + 1;
+      d[i][j] = c;
+    }
+  return d[la][lb];
+}
+
 static int is_ident_char(int c) { return isalnum(c) || c == '_' || c == '-' || c == '.' || c == '+'; }
 static int is_name_start(int c) { return isalpha(c) || c == '_'; }
 
@@ -93,12 +110,14 @@ int exh_parse_number(const char* val, double* out) {
   return 0;
 }
 
-int exh_parse_table(const char* val, double** xs, double** ys, int* n, const char** why) {
+int exh_parse_table(const char* val, const char* unit, double** xs, double** ys, int* n,
+                    char* why, int whylen) {
+#define WHY(...) snprintf(why, (size_t)whylen, __VA_ARGS__)
   *xs = *ys = NULL;
   *n = 0;
   size_t len = strlen(val);
   if (len < 2 || val[0] != '[' || val[len - 1] != ']') {
-    *why = "a table is written [x:y, x:y, ...]";
+    WHY("a table is written [x:y, x:y, ...]");
     return -1;
   }
   int cap = 1;
@@ -109,12 +128,18 @@ int exh_parse_table(const char* val, double** xs, double** ys, int* n, const cha
   if (!x || !y) {
     free(x);
     free(y);
-    *why = "out of memory";
+    WHY("out of memory");
     return -1;
   }
   int k = 0;
   const char* p = val + 1;
   const char* stop = val + len - 1;
+  /* the columns' SI units: "m:m^2" */
+  char col[2][32];
+  const char* colon = strchr(unit, ':');
+  size_t ul = colon ? (size_t)(colon - unit) : strlen(unit);
+  snprintf(col[0], sizeof col[0], "%.*s", (int)ul, unit);
+  snprintf(col[1], sizeof col[1], "%s", colon ? colon + 1 : "-");
   char buf[64];
   while (p < stop) {
     const char* e = p;
@@ -123,7 +148,7 @@ int exh_parse_table(const char* val, double** xs, double** ys, int* n, const cha
     const char* c = p;
     while (c < e && *c != ':') c++;
     if (c == e) {
-      *why = "each table point is x:y";
+      WHY("each table point is x:y");
       goto fail;
     }
     for (int side = 0; side < 2; side++) {
@@ -133,28 +158,35 @@ int exh_parse_table(const char* val, double** xs, double** ys, int* n, const cha
       while (b > a && isspace((unsigned char)b[-1])) b--;
       size_t L = (size_t)(b - a);
       if (L == 0 || L >= sizeof buf) {
-        *why = "a table point has an empty or overlong number";
+        WHY("a table point has an empty or overlong number");
         goto fail;
       }
       memcpy(buf, a, L);
       buf[L] = 0;
       double v;
-      if (exh_parse_number(buf, &v) != 0) {
-        *why = "a table point is not a finite number";
+      char what[48], msg[400];
+      snprintf(what, sizeof what, "the table's %s", side ? "y" : "x");
+      int r = exh_parse_value(buf, col[side], what, &v, msg, (int)sizeof msg);
+      if (r == -1) {
+        WHY("a table point is not a finite number");
+        goto fail;
+      }
+      if (r == -2) {
+        WHY("table point %d: %s", k + 1, msg);
         goto fail;
       }
       if (side == 0) x[k] = v;
       else y[k] = v;
     }
     if (k > 0 && !(x[k] > x[k - 1])) {
-      *why = "table x values must increase strictly";
+      WHY("table x values must increase strictly");
       goto fail;
     }
     k++;
     p = e + 1;
   }
   if (k < 2) {
-    *why = "a table needs at least 2 points";
+    WHY("a table needs at least 2 points");
     goto fail;
   }
   *xs = x;
@@ -165,6 +197,7 @@ fail:
   free(x);
   free(y);
   return -1;
+#undef WHY
 }
 
 /* append helper for growing arrays */
@@ -281,6 +314,16 @@ static int parse_stmt(const char* s, const char* e, int line, int index, exh_stm
                      EXH_NAMELEN - 1);
       st->name = dupn(a, (size_t)(p - a));
     } else {
+      char tok[32];
+      const char* z = a; /* "pcrack=330 bar": a unit after a space */
+      while (z < e && !isspace((unsigned char)*z)) z++;
+      if (st->nkv > 0 && z - a < (long)sizeof tok) {
+        snprintf(tok, sizeof tok, "%.*s", (int)(z - a), a);
+        if (exh_is_unit(tok))
+          return sterr(err, errlen, source, cur, st, st->key[st->nkv - 1], -1, "'%s' is not "
+                       "key=value: a unit follows its number without a space (%s%s)", tok,
+                       st->val[st->nkv - 1], tok);
+      }
       return sterr(err, errlen, source, cur, st, NULL, 0, "'%.*s' is not key=value",
                    (int)(p - a), a);
     }

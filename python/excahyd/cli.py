@@ -311,7 +311,8 @@ def _parser() -> argparse.ArgumentParser:
     pr.add_argument("--plot", metavar="OUT.png",
                     help="also plot pressures, extensions and pump flows to a PNG")
     pr.add_argument("--set", action="append", default=[], metavar="ELEMENT.PARAM=VALUE",
-                    help="override a circuit parameter (SI units; tables as [x:y,...])")
+                    help="override a circuit parameter (SI, or with a unit: 330bar; tables "
+                    "as [x:y,...])")
     pr.add_argument("--duration", type=float, metavar="S", help="simulated time, s")
     pr.add_argument("--rate", type=float, metavar="HZ",
                     help="record about HZ instants a second (default: every step)")
@@ -346,7 +347,8 @@ def _parser() -> argparse.ArgumentParser:
     pc.add_argument("--duration", type=float, default=2.0, help="simulated time, s")
     pc.add_argument("--dt", type=float, default=1e-3, help="step, s")
     pc.add_argument("--set", action="append", default=[], metavar="ELEMENT.PARAM=VALUE",
-                    help="override a parameter (SI units; tables as [x:y,...])")
+                    help="override a parameter (SI, or with a unit: 330bar; tables as "
+                    "[x:y,...])")
     pc.add_argument("--input", action="append", default=None, metavar="NAME=VALUE",
                     help="hold an input (e.g. P1.cmd=1, lift.v=0.05); default for the rig: "
                          "P1.cmd=1 (stall against the relief)")

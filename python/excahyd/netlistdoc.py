@@ -66,6 +66,40 @@ def element_types() -> list[ElementType]:
     return out
 
 
+@dataclass(frozen=True)
+class Unit:
+    """One accepted unit of parameter values, as the engine's unit table declares it."""
+
+    spelling: str    # as written after the number: "bar"
+    si: str          # the SI unit it converts to, a parameter's unit string: "Pa"
+    quantity: str    # what that measures: "a pressure"
+    pow10: int       # the number's decimal exponent is shifted by this
+    mul: float       # then multiplied by mul
+    div: float       # then divided by div
+    exact: str       # the factor as documented: "1e5", "2 pi / 60"
+    shown: bool      # excahyd info shows values of its quantity in this unit
+
+    @property
+    def factor(self) -> float:
+        """SI value of 1 of this unit (for showing values; parsing converts exactly)."""
+        return 10.0 ** self.pow10 * self.mul / self.div
+
+
+def units() -> list[Unit]:
+    """The engine's table of accepted units, in its order (grouped by SI unit)."""
+    ffi, lib = load()
+    sp, si, q, ex = (ffi.new("char**") for _ in range(4))
+    p10, shown = ffi.new("int*"), ffi.new("int*")
+    mul, div = ffi.new("double*"), ffi.new("double*")
+    out = []
+    for k in range(lib.exh_nunit()):
+        lib.exh_unit_info(k, sp, si, q, p10, mul, div, ex, shown)
+        out.append(Unit(ffi.string(sp[0]).decode(), ffi.string(si[0]).decode(),
+                        ffi.string(q[0]).decode(), p10[0], mul[0], div[0],
+                        ffi.string(ex[0]).decode(), bool(shown[0])))
+    return out
+
+
 def _num(x: float) -> str:
     if math.isinf(x):
         return "inf" if x > 0 else "-inf"
@@ -109,9 +143,10 @@ section P1 P=P T=T A=A1 B=B1 C=P D=T table_PA=[1.5e-3:0, 10e-3:1.2e-4]
 - `#` starts a comment that ends at the end of the line or at the next `;`. The comment
   that ends a statement's line is its source note (below); comment lines of their own
   explain layout and reasoning.
-- Values are numbers in SI units (`16.5e6`, not `16.5MPa`; no `nan`, `inf` or hex), node
-  names (ports and sensed nodes), element names (`drive=`), or tables `[x:y, x:y, ...]`
-  with strictly increasing x; a table may span lines and never contains `;`.
+- Values are numbers (`16.5e6`; no `nan`, `inf` or hex), in SI units or with a unit
+  written straight after them (`165bar`, see Units), node names (ports and sensed nodes),
+  element names (`drive=`), or tables `[x:y, x:y, ...]` with strictly increasing x; a table
+  may span lines and never contains `;`.
 - Names start with a letter or `_` and hold letters, digits and `_`. Element and node names
   share one namespace.
 - Nodes come into being by being named in a port. Every node that is not a tank gets a
@@ -119,7 +154,7 @@ section P1 P=P T=T A=A1 B=B1 C=P D=T table_PA=[1.5e-3:0, 10e-3:1.2e-4]
   volume. Sensed nodes (pilot lines, negative flow control, cross-sensing) are read, not
   flowed through.
 - Pressures are gauge (tank = 0), volumes m^3, areas m^2, flows m^3/s, displacements
-  m^3/rev, speeds rad/s.
+  m^3/rev, speeds rad/s: a number without a unit is in its parameter's SI unit.
 - Every error names the source, line, statement number, element and parameter, e.g.
   `rig.net:7: statement 7 (relief KP1): parameter 'pfull': ...`.
 
@@ -165,13 +200,62 @@ Energy bookkeeping: the sum of the pumps' `W` equals the sum of every element's 
 (losses), the cylinders' and motors' `W` (work delivered) and the nodes' `E` (compression
 energy and tank energy), at every step, to rounding.
 
+## Units
+
+A number may carry a unit, written straight after it without a space (the netlist splits a
+statement at whitespace): `pcrack=330bar`, `D=130cc`, `speed=2000rpm`, `bore=120mm`,
+`amax=22mm2`, `V=2.5L`, `Fpre=2kN`. The value is converted to the parameter's SI unit once,
+as the netlist is read, and must be of the parameter's quantity: `pcrack=3L/min` is an error
+that names both ("3 L/min is a flow (m^3/s), but pcrack is a pressure (Pa); write it in Pa,
+kPa, MPa, GPa, bar, mbar or psi"), an unknown unit one with a did-you-mean. A number without
+a unit is in SI, as it always was.
+
+- Spellings are case-sensitive, as in SI (`MPa`, `mbar`, `kN`; `Mpa` or `Bar` are errors
+  that suggest the right spelling). A power is written with or without `^` (`cm^3` = `cm3`,
+  `mm^2` = `mm2`); a product with `*` (`kN*m`). The litre is `L` only.
+- `cc` is the trade's cm^3 per revolution, a displacement (as `cc/rev`, `cm3/rev`); a
+  volume is `cm3`, `mL` or `L`, and `cm3` given for a displacement is an error.
+- `rpm` is 2 pi / 60 rad/s; `Hz` is one cycle per second, 2 pi rad/s (a spool's natural
+  frequency `wn=50Hz` is 2 pi 50 rad/s).
+- Not accepted: temperatures (no parameter is one; degC is not a factor), percent
+  (dimensionless parameters take plain numbers, `etav=0.92`), gallons (US and imperial
+  differ by 20 %: convert to L/min).
+- Tables take a unit on each number, checked against the column's unit in the parameter
+  table (`m:m^2`: x a length, y an area): `table_PA=[1.5mm:0, 10mm:1.2cm2]`. Numbers
+  without a unit are SI; a column may mix units; x must increase strictly after conversion.
+  Spaces inside a table are ignored (`[1.5 mm : 0, ...]`).
+- Overrides (`excahyd run --set KP1.pcrack=330bar`, `Circuit.override("KP1.pcrack",
+  "330bar")`, `exh_model_override_many`) and a scenario's `[set]` strings are read by the
+  same parser; an override's whitespace is removed, so `"330 bar"` works there.
+- Exactness: a decimal unit shifts the number's decimal exponent, so `32.3MPa` is the same
+  double as `32.3e6` and `330bar` is exactly 33e6. Any other unit is the number (as read)
+  times `mul`, then divided by `div`, one rounding each: `2000rpm` = 2000 * (2 pi) / 60,
+  `224L/min` = 224e-3 / 60, `69deg` = 69 * pi / 180, `3000psi` = 3000 * 6894.757293168361
+  (pi the double nearest to it, 2 pi its double).
+- Range checks apply to the SI value; the message shows it and the text as given
+  (`5 m^2 (given as 5m2) is outside the valid range [0, 1]`).
+- The normalised netlist (`Circuit.netlist`, what the MuJoCo plugin reads) keeps values as
+  written. `excahyd info` shows every number in SI with the quantity's usual engineering
+  unit beside it (the units marked *shown*; of two, the larger one not above the value).
+
+"""
+
+TRAILER = """
 ## Element types
 """
 
 
+def _units_table() -> str:
+    rows = ["| unit | SI unit | quantity | factor | shown |\n|---|---|---|---|---|\n"]
+    for u in units():
+        rows.append(f"| `{u.spelling}` | {u.si} | {u.quantity} | {u.exact} | "
+                    f"{'yes' if u.shown else ''} |\n")
+    return "".join(rows)
+
+
 def render() -> str:
     """The whole reference as Markdown."""
-    parts = [HEADER]
+    parts = [HEADER, _units_table(), TRAILER]
     for t in element_types():
         parts.append(f"\n### `{t.name}`\n\n{t.doc}\n")
         if t.params:
