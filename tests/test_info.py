@@ -106,12 +106,12 @@ def test_signals_listed_with_units(reports, name):
 def test_excavator_sources_and_bindings(reports):
     text = reports["excavator20t"]
     kp1 = _element_block(text, "KP1")
-    assert re.search(r"pfull\s+34\.3e6\s+Pa\s+\[S\] Kobelco SK200-6 main relief", kp1)
-    assert re.search(r"pcrack\s+32\.3e6\s+Pa\s+\[E\] 2 MPa override", kp1)
-    assert re.search(r"amax\s+2\.2e-5\s+m\^2\s+\[D\]", kp1)
+    assert re.search(r"pfull\s+34\.3e6\s+Pa\s+\(343 bar\)\s+\[S\] Kobelco SK200-6 main relief", kp1)
+    assert re.search(r"pcrack\s+32\.3e6\s+Pa\s+\(323 bar\)\s+\[E\] 2 MPa override", kp1)
+    assert re.search(r"amax\s+2\.2e-5\s+m\^2\s+\(22 mm\^2\)\s+\[D\]", kp1)
     assert re.search(r"smooth\s+0\.05 \(default\)\s+-\s+default", kp1)
-    assert re.search(r"Dmax\s+112e-6\s+m\^3/rev\s+\[S\] Komatsu PC200-8", text)
-    assert re.search(r"bore\s+0\.120\s+m\s+\[S\] CAT 320D3", _element_block(text, "boomL"))
+    assert re.search(r"Dmax\s+112e-6\s+m\^3/rev\s+\(112 cc\)\s+\[S\] Komatsu PC200-8", text)
+    assert re.search(r"bore\s+0\.120\s+m\s+\(120 mm\)\s+\[S\] CAT 320D3", _element_block(text, "boomL"))
     assert len(re.findall(r"\[S\]", text)) >= 10
     binds = "\n".join(_section(text, "actuators ("))
     assert "boomL -> cylinder boomL" in binds
@@ -130,10 +130,10 @@ def test_excavator_sources_and_bindings(reports):
 def test_borex_sources_and_bindings(reports):
     text = reports["borex2201"]
     kp1 = _element_block(text, "KP1")
-    assert re.search(r"pfull\s+16\.5e6\s+Pa\s+\[S\] seed 1", kp1)
+    assert re.search(r"pfull\s+16\.5e6\s+Pa\s+\(165 bar\)\s+\[S\] seed 1", kp1)
     # 'override KP1.pcrack=16.5e6' in the comments is about another setting: not the note
-    assert re.search(r"pcrack\s+15\.0e6\s+Pa\s+\[E\] 1\.5 MPa override", kp1)
-    assert re.search(r"prated\s+16e6\s+Pa\s+\[S\]", _element_block(text, "H1"))
+    assert re.search(r"pcrack\s+15\.0e6\s+Pa\s+\(150 bar\)\s+\[E\] 1\.5 MPa override", kp1)
+    assert re.search(r"prated\s+16e6\s+Pa\s+\(160 bar\)\s+\[S\]", _element_block(text, "H1"))
     binds = "\n".join(_section(text, "actuators ("))
     for k in (1, 2, 3):
         assert f"C{k} -> cylinder C{k}" in binds
@@ -144,14 +144,44 @@ def test_borex_sources_and_bindings(reports):
 def test_rig_sources_and_bindings(reports):
     text = reports["rig_cylinder"]
     lift = _element_block(text, "lift")
-    assert re.search(r"Fpre\s+20\s+N\s+\[S\] friction preload - MathWorks excavator example",
+    assert re.search(r"Fpre\s+20\s+N\s+\[S\] friction preload - MathWorks excavator\s+example",
                      lift)
-    assert re.search(r"Lmin\s+0\.72\s+m\s+\[E\] pin-to-pin length", lift)
-    assert re.search(r"D\s+8e-6\s+m\^3/rev\s+\[E\]", _element_block(text, "H1"))
+    assert re.search(r"Lmin\s+0\.72\s+m\s+\(720 mm\)\s+\[E\] pin-to-pin length", lift)
+    assert re.search(r"D\s+8e-6\s+m\^3/rev\s+\(8 cc\)\s+\[E\]", _element_block(text, "H1"))
     binds = "\n".join(_section(text, "actuators ("))
     assert "lift -> cylinder lift" in binds
     assert "tendon lift_pins, sites lift_cap -> lift_rod, limits 0.72..1.22 m" in binds
     assert "ctrl drives section P1 (drive=lift)" in binds
+
+
+UNITS_NETLIST = """excahyd 1
+tank T p=0bar
+node P V=2.5L
+pump H1 in=T out=P D=8e-6 speed=1500rpm
+relief KP1 in=P out=T pcrack=32.3MPa pfull=343bar amax=22mm2 # pfull: [S] data sheet
+"""
+
+
+def test_engineering_units_beside_si():
+    """A value given in SI shows its engineering value beside it (the largest shown unit not
+    above it); one given with a unit shows in SI, with the text as written beside it."""
+    c = excahyd.Circuit(UNITS_NETLIST)
+    lines = [s for s in info._circuit_lines(c) if s.strip()]
+    row = {s.split()[0]: s.split() for s in lines if s.startswith("    ")}
+    assert row["pcrack"][:4] == ["pcrack", "32.3e6", "Pa", "(32.3"]  # as written: 32.3MPa
+    assert row["pcrack"][4] == "MPa)"
+    assert row["pfull"][:5] == ["pfull", "34.3e6", "Pa", "(343", "bar)"]
+    assert row["amax"][:5] == ["amax", "22e-6", "m^2", "(22", "mm2)"]
+    assert row["speed"][:5] == ["speed", "157.08", "rad/s", "(1500", "rpm)"]  # 1500 * 2 pi / 60
+    assert row["D"][:5] == ["D", "8e-6", "m^3/rev", "(8", "cc)"]  # given in SI: its cc
+    assert row["V"][:5] == ["V", "0.0025", "m^3", "(2.5", "L)"]
+    assert row["p"][:3] == ["p", "0", "Pa"]  # "0bar": (0 bar)
+    # defaults: in SI, with their engineering value (patm 101325 Pa = 1.013 bar)
+    assert row["patm"][:6] == ["patm", "101325", "(default)", "Pa", "(1.013", "bar)"]
+    assert row["beta"][:6] == ["beta", "1.5e+09", "(default)", "Pa", "(1.5", "GPa)"]
+    assert row["pvap"][:6] == ["pvap", "-90000", "(default)", "Pa", "(-0.9", "bar)"]
+    assert row["smooth"][:4] == ["smooth", "0.05", "(default)", "-"]
+    assert row["smooth"][4] == "default"  # no engineering unit for a number without one
 
 
 def test_mjcf_path():
@@ -159,7 +189,7 @@ def test_mjcf_path():
     text = info.describe(str(path))
     assert f"file        {path}" in text
     assert "model crane2" in text and "plugin instance crane_hyd" in text
-    assert re.search(r"V\s+5e-4\s+m\^3\s+netlist", _element_block(text, "P"))
+    assert re.search(r"V\s+5e-4\s+m\^3\s+\(500 mL\)\s+netlist", _element_block(text, "P"))
     assert re.search(r"rho\s+870 \(default\)\s+kg/m\^3\s+default", _element_block(text, "fluid"))
     binds = "\n".join(_section(text, "actuators ("))
     assert "tendon c1_pins, sites c1_base -> c1_rod, limits 1.1..1.7 m" in binds

@@ -2,7 +2,8 @@
 
 ``describe(model)`` lists the MuJoCo model (file, timestep, integrator, sizes), the circuit's
 elements grouped by type with every parameter (value, unit from the engine's parameter table,
-and its source), the actuator bindings and the signals with their units.
+the value in its usual engineering unit, and its source), the actuator bindings and the
+signals with their units.
 
 A parameter's source is its statement's source note, the comment that ends the statement's
 line (docs/netlist.md, Source notes; split by ``Circuit.param_notes``): the parameter's own
@@ -25,7 +26,7 @@ from ._lib import load
 from .circuit import ActuatorInfo, Circuit, Role, Transmission
 from .machine import PLUGIN, actuator_elements, circuit, instances, model_path, section_drives
 from .models import model_names
-from .netlistdoc import ElementType, element_types
+from .netlistdoc import ElementType, Unit, element_types, units
 
 WIDTH = 100  # target line width of the report
 
@@ -70,8 +71,9 @@ def resolve_model(model_arg: str | Path) -> tuple[Path, mujoco.MjModel]:
 # ---- sources: the statements' source notes ----------------------------------------------------
 _MARK = re.compile(r"\[[SDE](?:[\s,][^\]]*)?\]")  # a note's mark: [S], [D from E], [S, seed 1]
 _ELEMENTS_LEGEND = (
-    "elements, by type (value: as in the netlist, or the engine's default; unit: the element "
-    "library's; source: the parameter's source note in the netlist, [S] sourced, [D] derived, "
+    "elements, by type (value: as in the netlist, in SI where it has a unit, or the engine's "
+    "default; unit: the element library's, then the value in the usual engineering unit, or "
+    "as the netlist wrote it; source: the parameter's source note in the netlist, [S] sourced, [D] derived, "
     "[E] estimate, else the statement's note, 'as X' when it is element X's note, else "
     "'netlist' or 'default')")
 _ACTUATORS_LEGEND = (
@@ -144,23 +146,65 @@ def _model_lines(path: Path, m: mujoco.MjModel) -> list[str]:
     return lines
 
 
+# a number as the netlist writes it, then its unit (docs/netlist.md, Units)
+_WITH_UNIT = re.compile(r"([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)"
+                        r"((?:[A-DF-Za-df-z]|[^\x00-\x7f])\S*)")
+
+
+@functools.cache
+def _shown() -> dict[str, list[Unit]]:
+    """SI unit -> the engineering units excahyd info shows its values in, smallest first."""
+    out: dict[str, list[Unit]] = {}
+    for u in units():
+        if u.shown:
+            out.setdefault(u.si, []).append(u)
+    return {si: sorted(us, key=lambda u: u.factor) for si, us in out.items()}
+
+
+def _si(x: float) -> str:
+    """An SI value with an exponent that is a multiple of 3: 33e6, 1.7e-6, 0.12."""
+    if x == 0 or not math.isfinite(x) or 1e-3 <= abs(x) < 1e4:
+        return _num(x)
+    e = math.floor(math.log10(abs(x)) / 3) * 3
+    return f"{x / 10.0**e:.6g}e{e}"
+
+
+def _eng(x: float, si: str) -> str:
+    """``x`` (SI unit ``si``) in its quantity's usual engineering unit: "(323 bar)", the
+    largest shown unit not above it (else the smallest); "" when there is none."""
+    us = _shown().get(si)
+    if not us or x == 0 or not math.isfinite(x):
+        return ""
+    u = next((u for u in reversed(us) if u.factor <= abs(x)), us[0])
+    return f"({x / u.factor:.4g} {u.spelling})"
+
+
 def _rows(c: Circuit, etype: ElementType, element: str,
-          given: dict[str, str]) -> list[tuple[str, str, str, str, bool]]:
-    """(parameter, value, unit, source, source is a note) of an element's parameters other
-    than its nodes."""
+          given: dict[str, str]) -> list[tuple[str, str, str, str, str, bool]]:
+    """(parameter, value, unit, engineering value, source, source is a note) of an element's
+    parameters other than its nodes. A number given with a unit shows in SI, with the text
+    as written beside it; one given in SI (or a default), with its engineering value."""
     src = sources(c, element)
     rows = []
     for p in etype.params:
         if p.kind in ("port", "sensed node") and p.name in given:
             continue
+        eng = ""
         if p.name in given:
             value = given[p.name]
+            if p.kind == "number":
+                m = _WITH_UNIT.fullmatch(value)
+                if m:
+                    value, eng = _si(c.param(element, p.name)), f"({m[1]} {m[2]})"
+                else:
+                    eng = _eng(c.param(element, p.name), p.unit)
         elif p.kind == "number":
             value = _num(p.default) + " (default)"
+            eng = _eng(p.default, p.unit)
         else:
             value = "none (default)"
         note = src[p.name] not in ("netlist", "default")
-        rows.append((p.name, value, p.unit or "-", src[p.name], note))
+        rows.append((p.name, value, p.unit or "-", eng, src[p.name], note))
     return rows
 
 
@@ -178,10 +222,12 @@ def _circuit_lines(c: Circuit) -> list[str]:
             continue
         given = {e: c.given(e) if e in c.element_names else {} for e in members}
         rows = {e: _rows(c, t, e, given[e]) for e in members}
-        flat = [r for rs in rows.values() for r in rs] or [("", "", "", "", False)]
+        flat = [r for rs in rows.values() for r in rs] or [("", "", "", "", "", False)]
         wn = max(len(r[0]) for r in flat)
         wv = min(max(len(r[1]) for r in flat), 24)
         wu = max(len(r[2]) for r in flat)
+        we = max(len(r[3]) for r in flat)
+        sep = "  " if we else ""
         lines.append("")
         lines += _wrap(f"{tname} ({len(members)})  ", _first_sentence(t.doc))
         first_with: dict[tuple[str, str], str] = {}  # (parameter, note) -> first element
@@ -192,17 +238,18 @@ def _circuit_lines(c: Circuit) -> list[str]:
             head = f"  {e}" + ("  (no statement: engine defaults)"
                                if e not in c.element_names else "")
             lines += _wrap(head + "  ", "  ".join(ports)) if ports else [head]
-            for name, value, unit, text, note in rows[e]:
+            for name, value, unit, eng, text, note in rows[e]:
                 if note:
                     owner = first_with.setdefault((name, text), e)
                     if owner != e and len(text) > 24:
                         mark = _MARK.match(text)
                         text = f"{mark.group(0)} as {owner}" if mark else f"as {owner}"
+                units_ = f"{unit:<{wu}}  {eng:<{we}}{sep}"
                 if len(value) > wv:
                     lines.append(f"    {name:<{wn}}  {value}")
-                    lines += _wrap(f"    {'':<{wn}}  {'':<{wv}}  {unit:<{wu}}  ", text)
+                    lines += _wrap(f"    {'':<{wn}}  {'':<{wv}}  {units_}", text)
                 else:
-                    lines += _wrap(f"    {name:<{wn}}  {value:<{wv}}  {unit:<{wu}}  ", text)
+                    lines += _wrap(f"    {name:<{wn}}  {value:<{wv}}  {units_}", text)
     return lines
 
 
