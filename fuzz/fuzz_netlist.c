@@ -191,7 +191,9 @@ static void do_override(const exh_model* m, ctl* c) {
   static const char* values[] = {
       "0", "1", "-1", "1e-6", "2e-5", "0.01", "16e6", "1e9", "nan", "inf", "1e400", "",
       "[0:0,1:1]", "[0:0]", "[1:0,0:1]", "[0:0,0.01:1e-6,0.02:2e-6]", "[0:0;1:1]", "[", "]",
-      "1e-300", "0x10", " 1e-6 ", "0.5", "2", "1.5", "[0:1,0.8e6:1,3e6:0.15]", "T", "P"};
+      "1e-300", "0x10", " 1e-6 ", "0.5", "2", "1.5", "[0:1,0.8e6:1,3e6:0.15]", "T", "P",
+      "330bar", "2000rpm", "1.7mm2", "3L/min", "130cc", "2.5L", "20ms", "69deg", "2kN",
+      "[0mm:0,5mm:1.2cm2]", "[0:0,8bar:1]", "1e400bar", "0x10bar", "330 bar", "5mmm", "1e-5e"};
   const int nval = (int)(sizeof values / sizeof values[0]);
   char key[160], val[64], err[ERRLEN];
   int ne = exh_nelement(m);
