@@ -3,8 +3,9 @@
  * Grammar (format version 1):
  *   netlist   := statement { (newline | ';') statement }
  *   statement := TYPE [NAME] { KEY '=' VALUE }      (blank statements are skipped)
- *   VALUE     := NUMBER | IDENT | '[' point { ',' point } ']'
- *   point     := NUMBER ':' NUMBER
+ *   VALUE     := QUANTITY | IDENT | '[' point { ',' point } ']'
+ *   point     := QUANTITY ':' QUANTITY
+ *   QUANTITY  := NUMBER [UNIT]    (no space between; units.c has the units and the rules)
  * '#' starts a comment that ends at the end of the line or at the next ';'
  * (in an XML attribute newlines become spaces, so there ';' ends comments).
  * A table may span lines; it may not contain ';'. The first statement must be

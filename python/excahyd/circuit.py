@@ -155,7 +155,9 @@ class Circuit:
     def override(self, key: str, value: ParamValue) -> Circuit:
         """A new circuit with one parameter changed: ``c.override("KP1.pcrack", 17e6)``.
 
-        Tables are given as a list of (x, y) points or as netlist text ``[x:y, ...]``.
+        A string is read as netlist text, so it may carry a unit (``"170bar"``,
+        docs/netlist.md, Units). Tables are given as a list of (x, y) points or as netlist
+        text ``[x:y, ...]``.
         """
         return self.overrides([(key, value)])
 
