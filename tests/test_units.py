@@ -282,3 +282,31 @@ def test_shipped_circuit_with_units_is_bit_identical():
             sig.append(c.read(c.signal_names))
         runs.append(np.array(sig))
     assert np.array_equal(runs[0], runs[1])
+
+
+def test_plugin_reads_units_bit_for_bit():
+    """The MuJoCo plugin reads its netlist with the same parser: the slider rig of
+    tests/test_plugin.py written with units moves exactly as written in SI."""
+    import mujoco
+    from test_plugin import rig_xml
+
+    xml = rig_xml()
+    swaps = {"D=20e-6": "D=20cc", "pcrack=15e6": "pcrack=150bar", "pfull=16.5e6":
+             "pfull=16.5MPa", "amax=2e-5": "amax=20mm2", "bore=0.1 ": "bore=100mm ",
+             "rod=0.05 ": "rod=5cm ", "V=0.0005": "V=0.5L", "beta=1.5e9": "beta=1.5GPa"}
+    xml_units = xml
+    for a, b in swaps.items():
+        assert a in xml_units, a
+        xml_units = xml_units.replace(a, b)
+    out = []
+    for text in (xml, xml_units):
+        m = mujoco.MjModel.from_xml_string(text)
+        d = mujoco.MjData(m)
+        d.ctrl[0] = 0.5
+        rows = []
+        for _ in range(300):
+            mujoco.mj_step(m, d)
+            rows.append(np.concatenate([d.qpos, d.qvel, d.sensordata]))
+        out.append(np.array(rows))
+    assert np.array_equal(out[0], out[1])
+    assert out[0][-1, 0] != out[0][0, 0]  # it moved
