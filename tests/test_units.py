@@ -310,3 +310,22 @@ def test_plugin_reads_units_bit_for_bit():
         out.append(np.array(rows))
     assert np.array_equal(out[0], out[1])
     assert out[0][-1, 0] != out[0][0, 0]  # it moved
+
+
+def test_scenario_set_strings_take_units(tmp_path):
+    """A scenario's [set] string is netlist text: it may carry a unit; a mistake names the
+    scenario key and both units."""
+    from excahyd.scenario import load_scenario
+    from excahyd.simulate import RunError, override_parameters
+
+    f = tmp_path / "s.toml"
+    f.write_text('model = "rig_cylinder"\nduration = 0.1\n[set]\n"KP1.pcrack" = "120bar"\n'
+                 '"KP1.amax" = 2e-6\n')
+    sc = load_scenario(f)
+    assert dict(sc.overrides) == {"KP1.pcrack": "120bar", "KP1.amax": 2e-6}
+    base = Circuit.from_file(circuit_path("rig_cylinder"))
+    c = override_parameters(base, [(k, v, f"{f}: set.{k}") for k, v in sc.overrides])
+    assert c.param("KP1", "pcrack") == 12e6 and c.param("KP1", "amax") == 2e-6
+    with pytest.raises(RunError, match=r"s\.toml: set\.KP1\.pcrack: statement \d+ \(relief "
+                       r"KP1\): parameter 'pcrack': 12 L/min is a flow"):
+        override_parameters(base, [("KP1.pcrack", "12L/min", f"{f}: set.KP1.pcrack")])
