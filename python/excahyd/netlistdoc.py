@@ -227,16 +227,18 @@ a unit is in SI, as it always was.
 - Overrides (`excahyd run --set KP1.pcrack=330bar`, `Circuit.override("KP1.pcrack",
   "330bar")`, `exh_model_override_many`) and a scenario's `[set]` strings are read by the
   same parser; an override's whitespace is removed, so `"330 bar"` works there.
-- Exactness: a decimal unit shifts the number's decimal exponent, so `32.3MPa` is the same
-  double as `32.3e6` and `330bar` is exactly 33e6. Any other unit is the number (as read)
-  times `mul`, then divided by `div`, one rounding each: `2000rpm` = 2000 * (2 pi) / 60,
-  `224L/min` = 224e-3 / 60, `69deg` = 69 * pi / 180, `3000psi` = 3000 * 6894.757293168361
-  (pi the double nearest to it, 2 pi its double).
+- Exactness: the power of ten of a unit's factor shifts the number's decimal exponent, so
+  `32.3MPa` is the same double as `32.3e6` and `330bar` is exactly 33e6. The rest of the
+  factor, where there is one, is then one multiplication and one division, each rounded, in
+  the order the factor column writes them: `2000rpm` = 2000 * (2 pi) / 60, `224L/min` =
+  224e-3 / 60, `69deg` = 69 * pi / 180, `3000psi` = 3000 * 6894.757293168361 (pi the double
+  nearest to it, 2 pi twice that).
 - Range checks apply to the SI value; the message shows it and the text as given
   (`5 m^2 (given as 5m2) is outside the valid range [0, 1]`).
 - The normalised netlist (`Circuit.netlist`, what the MuJoCo plugin reads) keeps values as
-  written. `excahyd info` shows every number in SI with the quantity's usual engineering
-  unit beside it (the units marked *shown*; of two, the larger one not above the value).
+  written. `excahyd info` shows every number in SI and beside it, for a quantity with a unit
+  marked *shown*, its value in that unit (of two, the larger one not above the value), or
+  the number as the netlist wrote it with its unit.
 
 """
 
