@@ -3,8 +3,9 @@
 The engine accumulates, in J: every pump's work put in (``H1.W``), every element's loss
 (``<element>.E``: orifice, valve and relief throttling, pump and cylinder leakage), each
 actuator's hydraulic work converted (cylinder ``W = int Fh v dt``, motor ``W = int (pA - pB)
-Q dt``) and each node's compression energy (``N.E``). Their balance closes:
-pump work = losses + actuator work + stored compression energy. Of an actuator's work, its
+Q dt``), each node's compression energy (``N.E``) and the energy elements store (an
+accumulator's ``Es``: gas and oil). Their balance closes:
+pump work = losses + actuator work + stored energy. Of an actuator's work, its
 friction (cylinder ``Ef``) or mechanical loss (motor ``Em``) stays in the actuator and the rest
 reaches the mechanism.
 """
@@ -25,7 +26,7 @@ class EnergyBalance:
     losses: dict[str, float]         # element -> throttling/leakage loss
     actuator_work: dict[str, float]  # cylinder/motor -> hydraulic work converted
     friction: dict[str, float]       # cylinder/motor -> friction or mechanical loss (of its work)
-    stored: float                    # compression energy in the nodes (tank included)
+    stored: float                    # energy stored in the nodes (tank included) and elements
 
     @property
     def mechanical_work(self) -> float:
@@ -43,12 +44,13 @@ def energy_balance(signals: Mapping[str, float], circuit: Circuit) -> EnergyBala
     """The breakdown from a signal table (``Circuit.signals()`` or one row of a run) and the
     circuit, which says what each signal is (``SignalKind``): the pumps' work put in
     (``WORK_IN``), each element's loss (``LOSS``), each actuator's work (``WORK_OUT``) and
-    the part of it lost to friction (``FRICTION``), the nodes' stored energy (``STORED``).
-    Signals missing from the table count as absent."""
+    the part of it lost to friction (``FRICTION``), the energy stored (``STORED``) by the
+    nodes and by elements (accumulators). Signals missing from the table count as absent."""
     pump_work = sum(v for e in circuit.element_names
                     for v in _values(signals, circuit, e, SignalKind.WORK_IN))
-    stored = sum(v for n in circuit.node_names
-                 for v in _values(signals, circuit, n, SignalKind.STORED))
+    # nodes and elements may share a name (a `node` statement): each owner once
+    owners = dict.fromkeys([*circuit.node_names, *circuit.element_names])
+    stored = sum(v for n in owners for v in _values(signals, circuit, n, SignalKind.STORED))
     return EnergyBalance(pump_work, _per_element(signals, circuit, SignalKind.LOSS),
                          _per_element(signals, circuit, SignalKind.WORK_OUT),
                          _per_element(signals, circuit, SignalKind.FRICTION), stored)
@@ -83,6 +85,7 @@ def format_balance(b: EnergyBalance, indent: str = "  ") -> list[str]:
         f = b.friction.get(k, 0.0)
         out.append(f"{indent}{k:14s} {v / 1e3:10.4f}  actuator work: {(v - f) / 1e3:.4f} to the "
                    f"mechanism, {f / 1e3:.4f} friction")
-    out.append(f"{indent}{'nodes':14s} {b.stored / 1e3:10.4f}  compression energy stored")
+    out.append(f"{indent}{'stored':14s} {b.stored / 1e3:10.4f}  energy stored (nodes' "
+               "compression, accumulators)")
     out.append(f"{indent}{'balance':14s} {b.residual / 1e3:10.2e}  (pump work - all of the above)")
     return out
