@@ -7,7 +7,7 @@
 #define EXH_TYPES(X)                                                                         \
   X(header) X(fluid) X(solver) X(tank) X(node) X(orifice) X(varorifice) X(section) X(check)  \
   X(relief) X(overload) X(holding) X(pump) X(varpump) X(cylinder) X(motor)                 \
-  X(flowsource) X(accumulator)
+  X(flowsource) X(accumulator) X(line)
 #ifndef EXH_EXTRA_TYPES
 #define EXH_EXTRA_TYPES(X)
 #endif
