@@ -46,6 +46,20 @@ def test_constant_flow_into_closed_node() -> None:
     assert c["S.t"] == pytest.approx(0.02, rel=ROUND)
 
 
+def test_in_defaults_to_the_tank() -> None:
+    """Without `in` the flow comes from the circuit's one tank: the same rise as with
+    in=T (1e-4 m^3/s into 1e-3 m^3: 1.5e8 Pa/s, 1.5 MPa after 10 ms), and the tank gave
+    the 1e-6 m^3; with two tanks `in` must be given."""
+    c = closed_node("flowsource S out=P Q=1e-4")
+    c.step(1e-3, 10)
+    assert c["P.p"] == pytest.approx(1.5e6, rel=ROUND)
+    assert c["T.Vin"] == pytest.approx(-1e-6, rel=ROUND)
+    assert c.flow_ports("S") == ["T", "P"]
+    with pytest.raises(NetlistError) as ei:
+        circuit(FLUID, "tank T", "tank T2", "node P V=1e-3", "flowsource S out=P Q=1e-4")
+    assert "'in'" in str(ei.value) and "2 tanks" in str(ei.value), str(ei.value)
+
+
 def test_negative_flow_empties_the_node() -> None:
     """Q < 0 takes oil out of `out`: from p0 = 5 MPa, Q = -2e-5 m^3/s, V = 1e-3 m^3 the rate
     is -3e7 Pa/s, so after 0.1 s p = 5e6 - 3e6 = 2 MPa (round-off)."""

@@ -4,7 +4,8 @@
 /* ======================================================================== */
 /* flowsource                                                                 */
 #define FLOWSOURCE_PARAMS(X)                                                                 \
-  X(FS_IN, PORT("in", "side the flow is taken from (usually the tank)"))                     \
+  X(FS_IN, OPTPORT("in", "side the flow is taken from; default: the circuit's tank, when "  \
+                   "it has one"))                                                            \
   X(FS_OUT, PORT("out", "side the flow is delivered to"))                                    \
   X(FS_Q, NUM("Q", "m^3/s", "constant flow in -> out (without `table`); 0 = none", 0, 0, -1, \
               1))                                                                            \
@@ -20,6 +21,19 @@ EXH_PARAMS(FS, FLOWSOURCE_PARAMS);
 EXH_SIGNALS(FS, FLOWSOURCE_SIGNALS);
 enum { FD_TIME, FD_COUNT }; /* discrete state: the time at the start of the step, s */
 static int flowsource_setup(exh_build* b, exh_elem* e, char* err, int n) {
+  if (e->node[FS_IN] < 0) { /* the tank side: the circuit's one tank */
+    const exh_model* m = b->m;
+    int tank = -1, ntank = 0;
+    for (int i = 0; i < m->nnode; i++)
+      if (m->node[i].tank >= 0) {
+        tank = i;
+        ntank++;
+      }
+    if (ntank != 1)
+      return exh_elem_error(e, "in", err, n, "give the node the flow is taken from: the "
+                            "circuit has %d tanks", ntank);
+    e->node[FS_IN] = tank;
+  }
   if (e->node[FS_IN] == e->node[FS_OUT])
     return exh_elem_error(e, "out", err, n, "ports in and out are the same node");
   if (e->tab[FS_TAB].n > 0 && e->given[FS_Q])
@@ -62,8 +76,9 @@ static void flowsource_advance(const exh_model* m, const exh_elem* e, double* u,
 }
 const exh_type exh_type_flowsource = {
     .name = "flowsource",
-    .doc = "Ideal flow source: the flow `Q` from `in` to `out` whatever the pressures (a test "
-    "rig's supply, or a pump modelled as a flow), either the constant `Q` or, with `table`, "
+    .doc = "Ideal flow source: the flow `Q` from `in` (by default the circuit's tank, when it "
+    "has exactly one) to `out` whatever the pressures (a test rig's supply, or a pump "
+    "modelled as a flow), either the constant `Q` or, with `table`, "
     "`Q(t)` interpolated linearly in the time t since the reset (held at the first value "
     "before the first point and at the last after the last). The source keeps its own time "
     "as a discrete state (advanced by h after each step, so a state set or reset restores "
