@@ -126,8 +126,16 @@ EXH_API int exh_set_input(const exh_model* m, double* state, int i, double value
     default:
       if (!isfinite(value)) return -1;
   }
+  if (value < m->input_lo[i] || value > m->input_hi[i]) return -1;
   u[i] = value;
   return 0;
+}
+
+EXH_API const char* exh_input_range(const exh_model* m, int i, double* lo, double* hi) {
+  if (!m || i < 0 || i >= m->ninput) return NULL;
+  if (lo) *lo = m->input_lo[i];
+  if (hi) *hi = m->input_hi[i];
+  return m->input_why[i];
 }
 
 EXH_API double exh_get_input(const exh_model* m, const double* state, int i) {

@@ -101,9 +101,12 @@ EXH_API const char* exh_model_netlist(const exh_model* m);
 EXH_API void exh_state_init(const exh_model* m, double* state);
 /* Set input i. Commands are clamped to [-1, 1]; a NaN command becomes 0.
  * Returns 0 when stored as given, 1 when clamped or replaced, -1 when
- * refused (non-finite motion or speed, index out of range): then the state
- * is unchanged. */
+ * refused (non-finite motion or speed, a value outside the input's range,
+ * index out of range): then the state is unchanged. */
 EXH_API int exh_set_input(const exh_model* m, double* state, int i, double value);
+/* The range input i must stay in, [*lo, *hi] (-inf, inf when it has none), and the reason
+ * (a cylinder without end stops: its stroke), or NULL when it has no range or i is bad. */
+EXH_API const char* exh_input_range(const exh_model* m, int i, double* lo, double* hi);
 EXH_API double exh_get_input(const exh_model* m, const double* state, int i);
 /* Set the pressure of node i (not a tank) in the state, Pa. -1 if refused. The next step
  * then starts Newton from the state itself, not from the last step's trend. */
@@ -128,8 +131,11 @@ EXH_API exh_work* exh_work_new(const exh_model* m);
 EXH_API void exh_work_free(exh_work* w);
 /* Advance the state by h seconds with inputs held (cylinder extensions move
  * at their set velocities). Returns 0 on success, 1 when the step needed
- * substep splitting, -1 on failure (state left at the last good substep,
- * never NaN; the failure counter in the state is incremented). */
+ * substep splitting, 2 when the step moved an input past its range
+ * (exh_input_range: a cylinder without end stops driven past its stroke; the
+ * state is the step's end, the caller stops or sets the input back), -1 on
+ * failure (state left at the last good substep, never NaN; the failure counter
+ * in the state is incremented). */
 EXH_API int exh_step(const exh_model* m, exh_work* w, double* state, double h);
 /* Evaluate every signal for the state (start of its step), out[nsignal]. */
 EXH_API void exh_signals(const exh_model* m, exh_work* w, const double* state, double* out);

@@ -209,6 +209,10 @@ typedef struct {
   /* After a step of h seconds: moves inputs that integrate over the step (cylinder
    * extension, motor angle) and updates discrete states (brake timer), or NULL. */
   void (*advance)(const exh_model* m, const exh_elem* e, double* u, double* ds, double h);
+  /* The range [*lo, *hi] that input k of e must stay in (exh_set_input refuses a value
+   * outside it, exh_step reports a step that moves it outside), with a short reason for
+   * messages; NULL (the hook or its return value): any value of the input's kind. */
+  const char* (*input_range)(const exh_elem* e, int k, double* lo, double* hi);
   /* Absolute tolerance of dynamic state k of e (in its unit), or NULL: 1e-9 (m). */
   double (*ytol)(const exh_elem* e, int k);
   const exh_actuator_ops* actuator; /* EXH_ROLE_ACTUATOR only */
@@ -293,6 +297,11 @@ struct exh_model_ {
   const exh_elem** evals;     /* them, in netlist order [neval] (the hot loop skips the rest) */
   char** input_name; const char** input_unit;
   unsigned char* input_kind;  /* EXH_IN_*, classified once at build for exh_set_input */
+  double* input_lo;           /* the range each input must stay in (-inf, inf: any) [ninput] */
+  double* input_hi;
+  const char** input_why;     /* its reason (the type's input_range), NULL: no range */
+  int nranged;                /* inputs with a range, checked after each step */
+  int* ranged;                /* their indices [nranged] */
   char** signal_name; const char** signal_unit;
   double* yscale;             /* absolute tolerance per dynamic state */
   int* jr_start;              /* per row of J: [jr_start[r], jr_start[r+1]) structural columns */

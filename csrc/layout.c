@@ -2,6 +2,7 @@
  * (pressure states and the hot loops' compact node arrays, the state array, names of inputs
  * and signals, tolerances, the Jacobian's structure and its sparse LU plan) and the initial
  * state. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -132,6 +133,27 @@ int exh_name_io(exh_model* m, char* err, int errlen) {
   for (int i = 0, k = 0; i < m->nelem; i++)
     for (int j = 0; j < m->elem[i].type->ninput; j++, k++)
       m->input_kind[k] = (unsigned char)m->elem[i].type->inputs[j].kind;
+  m->input_lo = (double*)malloc(sizeof(double) * 2 * (size_t)(n > 0 ? n : 1));
+  m->input_why = (const char**)calloc((size_t)(n > 0 ? n : 1), sizeof(char*));
+  m->ranged = (int*)malloc(sizeof(int) * (size_t)(n > 0 ? n : 1));
+  if (!m->input_lo || !m->input_why || !m->ranged) return exh_oom(err, errlen);
+  m->input_hi = m->input_lo + (n > 0 ? n : 1);
+  m->nranged = 0;
+  for (int i = 0, k = 0; i < m->nelem; i++)
+    for (int j = 0; j < m->elem[i].type->ninput; j++, k++) {
+      const exh_elem* e = &m->elem[i];
+      double lo = -HUGE_VAL, hi = HUGE_VAL;
+      const char* why = e->type->input_range ? e->type->input_range(e, j, &lo, &hi) : NULL;
+      if (!why) {
+        lo = -HUGE_VAL;
+        hi = HUGE_VAL;
+      } else {
+        m->ranged[m->nranged++] = k;
+      }
+      m->input_lo[k] = lo;
+      m->input_hi[k] = hi;
+      m->input_why[k] = why;
+    }
   cap = 0;
   n = 0;
   static const char* nq[4] = {"p", "V", "Vin", "E"};

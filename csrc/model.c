@@ -110,6 +110,9 @@ static void free_model(exh_model* m) {
   for (int i = 0; i < m->nsignal; i++) free(m->signal_name ? m->signal_name[i] : NULL);
   free(m->input_name);
   free(m->input_kind);
+  free(m->input_lo);
+  free(m->input_why);
+  free(m->ranged);
   free((void*)m->input_unit);
   free(m->signal_name);
   free((void*)m->signal_unit);

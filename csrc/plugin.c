@@ -48,6 +48,7 @@ typedef struct {
   double* force;      /* the actuators' outputs of compute, N or N*m */
   int sensor;         /* sensor id of the instance's signal sensor, or -1 */
   int warned_nan;     /* NaN ctrl reported */
+  int warned_range;   /* a position past its element's range reported */
   int warned_fail;    /* failed step reported */
   int profile;        /* EXCAHYD_PROFILE set at init: time the callbacks */
   double t_compute;   /* wall time spent in compute, s (profile only) */
@@ -346,6 +347,24 @@ static double moment_velocity(const mjModel* m, const mjData* d, int out) {
   return v;
 }
 
+/* the position input of binding k: a pin length past the tendon's limits by more than the
+ * element accepts (exh_input_range) is taken at the nearest end of that range, reported once */
+static void set_position(const mjModel* m, mjData* d, plugin_data* pd, double* st, int k,
+                         double x) {
+  const exh_model* em = pd->sm->model;
+  if (exh_set_input(em, st, pd->in_x[k], x) >= 0) return;
+  double lo, hi;
+  const char* why = exh_input_range(em, pd->in_x[k], &lo, &hi);
+  if (!why || !isfinite(x)) return;
+  exh_set_input(em, st, pd->in_x[k], x < lo ? lo : hi);
+  if (!pd->warned_range) {
+    pd->warned_range = 1;
+    mju_warning("excahyd: actuator '%s' at t = %g s: position %g is outside [%g, %g], %s; "
+                "taken at the nearest end (stiffen the tendon's solreflimit)",
+                mj_id2name(m, mjOBJ_ACTUATOR, pd->act[k]), d->time, x, lo, hi, why);
+  }
+}
+
 static void compute_cb(const mjModel* m, mjData* d, int instance, int capability_bit) {
   plugin_data* pd = (plugin_data*)d->plugin_data[instance];
   if (!pd) return;
@@ -356,7 +375,7 @@ static void compute_cb(const mjModel* m, mjData* d, int instance, int capability
     /* forces see the current motion (advance overwrites both inputs) */
     for (int k = 0; k < pd->nbind; k++) {
       int out = m->actuator_outadr[pd->act[k]];
-      exh_set_input(em, st, pd->in_x[k], d->actuator_length[out] - pd->offset[k]);
+      set_position(m, d, pd, st, k, d->actuator_length[out] - pd->offset[k]);
       exh_set_input(em, st, pd->in_v[k], d->actuator_velocity[out]);
     }
     exh_actuator_outputs(em, pd->work, st, pd->nbind, pd->elem, pd->force);
@@ -377,7 +396,7 @@ static void advance_cb(const mjModel* m, mjData* d, int instance) {
   for (int k = 0; k < pd->nbind; k++) {
     int a = pd->act[k], out = m->actuator_outadr[a];
     double v1 = moment_velocity(m, d, out);
-    exh_set_input(em, st, pd->in_x[k], d->actuator_length[out] - pd->offset[k]);
+    set_position(m, d, pd, st, k, d->actuator_length[out] - pd->offset[k]);
     exh_set_input(em, st, pd->in_v[k], v1);
     if (pd->cmd[k] >= 0) {
       double c = d->ctrl[m->actuator_ctrladr[a]];

@@ -407,6 +407,12 @@ int exh_step(const exh_model* m, exh_work* w, double* state, double h) {
   for (int i = 0; i < m->nelem; i++)
     if (m->elem[i].type->advance)
       m->elem[i].type->advance(m, &m->elem[i], u, state + m->off_d, h);
+  /* an input moved past its range by the step (a cylinder without end stops past its
+   * stroke): reported, never clamped */
+  for (int k = 0; k < m->nranged && rc >= 0; k++) {
+    double x = u[m->ranged[k]];
+    if (x < m->input_lo[m->ranged[k]] || x > m->input_hi[m->ranged[k]]) rc = 2;
+  }
   /* flush subnormal states (a closed bypass gallery decays towards 1e-317 Pa, and
    * subnormal arithmetic is slow) */
   for (int i = 0; i < m->ny; i++)

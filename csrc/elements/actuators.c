@@ -53,6 +53,18 @@ EXH_SIGNALS(CY, CYLINDER_SIGNALS);
                  EXH_IN_POSITION))                                                           \
   X(CY_IN_V, SIG("v", "m/s", "piston velocity over the step", EXH_IN_VELOCITY))
 EXH_INPUTS(CY, CYLINDER_INPUTS);
+/* Without end stops (kstop = 0) a standalone piston must stay within its stroke: the
+ * chamber volumes VdA + AA x and VdB + AB (stroke - x) mean nothing past the ends (and would
+ * fall below the node's volume floor). The tolerance is the host's limit compliance: a
+ * MuJoCo tendon limit is a soft constraint that the pins penetrate slightly. */
+#define CY_XTOL_REL 0.01
+static const char* cylinder_range(const exh_elem* e, int k, double* lo, double* hi) {
+  if (k != CY_IN_X || e->par[CY_KSTOP] > 0) return NULL;
+  double L = e->par[CY_STROKE], tol = CY_XTOL_REL * L;
+  *lo = -tol;
+  *hi = L + tol;
+  return "the piston's stroke [0, stroke] within 1 % of the stroke (no end stops: kstop = 0)";
+}
 /* aux: [0] AA cap area, [1] AB annulus area (m^2) */
 static int cylinder_setup(exh_build* b, exh_elem* e, char* err, int n) {
   if (!(e->par[CY_ROD] < e->par[CY_BORE]))
@@ -60,6 +72,11 @@ static int cylinder_setup(exh_build* b, exh_elem* e, char* err, int n) {
                           e->par[CY_ROD], e->par[CY_BORE]);
   if (e->node[CY_A] == e->node[CY_B])
     return exh_elem_error(e, "B", err, n, "ports A and B are the same node");
+  double lo, hi;
+  if (cylinder_range(e, CY_IN_X, &lo, &hi) && !(e->par[CY_X0] >= lo && e->par[CY_X0] <= hi))
+    return exh_elem_error(e, "x0", err, n, "initial extension %g m is outside the stroke "
+                          "0..%g m (no end stops: kstop = 0)", e->par[CY_X0],
+                          e->par[CY_STROKE]);
   double AA = 0.25 * EXH_PI * e->par[CY_BORE] * e->par[CY_BORE];
   double AB = AA - 0.25 * EXH_PI * e->par[CY_ROD] * e->par[CY_ROD];
   e->aux[0] = AA;
@@ -194,8 +211,12 @@ const exh_type exh_type_cylinder = {
     "< 0 and `min(0, -kstop (x - stroke) - cstop v)` at x > stroke, for standalone circuits "
     "(kstop > 0); in a MuJoCo model the end stops are the cylinder tendon's limits, which "
     "MuJoCo's constraint solver treats implicitly (a stiff stop spring passed to MuJoCo as an "
-    "explicit force would be unstable), so there kstop must be 0. Internal leakage `leak (pA "
-    "- pB)`. Inputs `x` (at the start of the step) and `v`; within the step the piston moves "
+    "explicit force would be unstable), so there kstop must be 0. Without end stops (kstop = 0) the piston must stay within its "
+    "stroke, to 1 % of the stroke (the host's limit compliance): a position input outside "
+    "`[-0.01 stroke, 1.01 stroke]` is refused, a step that moves it outside is reported "
+    "(`exh_step` returns 2; `Circuit.step` raises), and in MuJoCo a pin length past it (a too "
+    "soft tendon limit) is taken at the nearest end of that range with a warning; nothing "
+    "clamps the chamber volumes silently. Internal leakage `leak (pA - pB)`. Inputs `x` (at the start of the step) and `v`; within the step the piston moves "
     "at v.",
     .roles = EXH_ROLE_ACTUATOR,
     EXH_TYPE_PARAMS(CY), EXH_TYPE_SIGNALS(CY), EXH_TYPE_INPUTS(CY),
@@ -203,6 +224,7 @@ const exh_type exh_type_cylinder = {
     .init = cylinder_init,
     .eval = cylinder_eval,
     .advance = cylinder_advance,
+    .input_range = cylinder_range,
     .actuator = &cylinder_ops,
 };
 

@@ -433,10 +433,32 @@ class Circuit:
             raise KeyError(f"no input {name!r}; inputs: {', '.join(self.input_names)}")
         rc = self._lib.exh_set_input(self._m, self._sp, i, float(value))
         if rc < 0:
+            rng = self.input_range(name)
+            if rng is not None and math.isfinite(value) and not rng[0] <= value <= rng[1]:
+                raise ValueError(self._range_message(name, value, rng))
             speed = self.input_kind(name) == InputKind.SPEED
             raise ValueError(f"input {name!r}: {value!r} refused (must be finite"
                              + (", >= 0" if speed else "") + ")")
         self._fresh = False
+
+    def input_range(self, name: str) -> tuple[float, float, str] | None:
+        """The range ``(lo, hi, reason)`` an input must stay in (``Circuit.set`` refuses a
+        value outside it, ``step`` raises when a step moves it outside: a cylinder without
+        end stops past its stroke), or None when it has none."""
+        i = self._iidx.get(name)
+        if i is None:
+            raise KeyError(f"no input {name!r}")
+        lo, hi = self._ffi.new("double*"), self._ffi.new("double*")
+        why = self._lib.exh_input_range(self._m, i, lo, hi)
+        if why == self._ffi.NULL:
+            return None
+        return float(lo[0]), float(hi[0]), self._ffi.string(why).decode()
+
+    def _range_message(self, name: str, value: float, rng: tuple[float, float, str]) -> str:
+        element = name.rsplit(".", 1)[0]
+        unit = self.input_units[self._iidx[name]]
+        return (f"input {name!r}: {value:.6g} {unit} is outside the range of element "
+                f"{element!r}, [{rng[0]:.6g}, {rng[1]:.6g}] {unit}: {rng[2]}")
 
     def get(self, name: str) -> float:
         """Current value of an input."""
@@ -459,15 +481,26 @@ class Circuit:
     # ---- stepping -----------------------------------------------------------------------
     def step(self, dt: float, n: int = 1) -> int:
         """Advance n steps of dt seconds with the inputs held. Returns the worst step code
-        (0 ok, 1 substeps were split); raises RuntimeError if a step failed."""
+        (0 ok, 1 substeps were split); raises RuntimeError if a step failed, or if it moved
+        an input past its range (``input_range``: a cylinder without end stops driven past
+        its stroke), after that step."""
         worst = 0
         for _ in range(n):
             rc = self._lib.exh_step(self._m, self._w, self._sp, float(dt))
             if rc < 0:
                 raise RuntimeError(f"circuit step failed at t = {self.time:.6g} s (Newton did "
                                    "not converge after the allowed substep splits)")
-            worst = max(worst, rc)
             self.time += dt
+            if rc == 2:
+                self._fresh = False
+                for name in self.input_names:
+                    rng = self.input_range(name)
+                    x = self.get(name)
+                    if rng is not None and not rng[0] <= x <= rng[1]:
+                        raise RuntimeError(f"step to t = {self.time:.6g} s: "
+                                           + self._range_message(name, x, rng)
+                                           + " (set its velocity or position to stay inside)")
+            worst = max(worst, rc)
         self._fresh = False
         return worst
 
