@@ -31,7 +31,7 @@ set_target_properties(mujoco PROPERTIES
 # the component library: one file per family of element types, and their registry
 set(EXH_ELEMENTS
   csrc/elements/statements.c csrc/elements/valves.c csrc/elements/directional.c
-  csrc/elements/pumps.c csrc/elements/actuators.c csrc/elements/registry.c)
+  csrc/elements/pumps.c csrc/elements/cylinder.c csrc/elements/motor.c csrc/elements/registry.c)
 set(EXH_SOURCES
   csrc/fluid.c ${EXH_ELEMENTS} csrc/netlist.c csrc/model.c csrc/layout.c csrc/solver.c
   csrc/sparse.c csrc/api.c csrc/override.c csrc/loadcheck.c csrc/plugin.c)

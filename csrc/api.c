@@ -148,6 +148,8 @@ EXH_API int exh_set_pressure(const exh_model* m, double* state, int node, double
       p < -m->fluid.patm)
     return -1;
   state[m->off_y + m->node[node].yi] = p;
+  for (int n = 0; n < m->nnode; n++) /* the internal nodes that rest at its pressure */
+    if (m->node[n].rest == node) state[m->off_y + m->node[n].yi] = p;
   return 0;
 }
 

@@ -108,8 +108,10 @@ EXH_API int exh_set_input(const exh_model* m, double* state, int i, double value
  * (a cylinder without end stops: its stroke), or NULL when it has no range or i is bad. */
 EXH_API const char* exh_input_range(const exh_model* m, int i, double* lo, double* hi);
 EXH_API double exh_get_input(const exh_model* m, const double* state, int i);
-/* Set the pressure of node i (not a tank) in the state, Pa. -1 if refused. The next step
- * then starts Newton from the state itself, not from the last step's trend. */
+/* Set the pressure of node i (not a tank) in the state, Pa, and of the element-internal
+ * nodes that share its pressure at rest (a cushioned cylinder's chamber behind its port).
+ * -1 if refused. The next step then starts Newton from the state itself, not from the last
+ * step's trend. */
 EXH_API int exh_set_pressure(const exh_model* m, double* state, int node, double p);
 /* Where the parts of the state array lie (EXH_PART_*). Returns the part's length and its
  * offset in *offset; -1 for an unknown part. */

@@ -257,6 +257,8 @@ typedef struct {
   double vfix;     /* fixed volume, m^3 (hoses, galleries) */
   double cwall;    /* wall compliance dV/dp of hoses, m^3/Pa */
   double vmin;     /* smallest volume the node can have, m^3 (for a floor) */
+  int rest;        /* an element's internal node (a cushioned cylinder's chamber): the node
+                      whose pressure it has at rest, set with it by exh_set_pressure; else -1 */
   int nports;      /* flow ports attached */
   int a0;          /* accumulators: Vin (m^3), Ec (J) */
   int s0;          /* signals */

@@ -94,6 +94,7 @@ int exh_build_node(exh_build* b, const char* name) {
   n->tank = -1;
   n->decl = -1;
   n->yi = -1;
+  n->rest = -1;
   return m->nnode++;
 }
 

@@ -1,4 +1,5 @@
-"""The actuators' travel limits, end cushions and leakage laws (csrc/elements/actuators.c),
+"""The actuators' travel limits, end cushions and leakage laws (csrc/elements/cylinder.c,
+motor.c),
 against numbers derived by hand. SI units."""
 
 from __future__ import annotations
@@ -7,9 +8,13 @@ import math
 
 import excahyd
 import mujoco
+import numpy as np
 import pytest
+from excahyd.energy import energy_balance
 from excahyd.simulate import capture_warnings
 from helpers import circuit
+from test_plugin import AA as AA_RIG
+from test_plugin import AB as AB_RIG
 from test_plugin import rig_xml
 
 BORE, ROD, STROKE = 0.1, 0.05, 0.5
@@ -101,3 +106,165 @@ def test_plugin_takes_a_soft_limit_overrun_at_the_range_end_with_a_warning() -> 
     assert len(overrun) == 1 and "'lift'" in overrun[0] and "stroke" in overrun[0]
     assert d.actuator_length[0] - 1.0 < -0.008          # the pins are past the range
     assert excahyd.read_signals(m, d)["lift.x"] == pytest.approx(-0.008, abs=1e-6)
+
+
+# ---- end cushions ---------------------------------------------------------------------------
+RHO, CD = 870.0, 0.62
+AC_RIG = 1e-6
+LC, AC, APORT, ACHECK = 0.05, 1e-5, 2e-4, 2e-4   # cushion length, orifice, port, check areas
+
+
+def cushioned(extra: str, ptank: float = 0.0) -> excahyd.Circuit:
+    """A cylinder whose ports are tanks (port pressure exact), cushioned at both ends, 1 %
+    of the stroke is 5 mm; VdA = VdB = 5e-5 m^3 (the default dead volumes)."""
+    return circuit("fluid alpha=0 beta=1.5e9", f"tank T p={ptank}", "tank U",
+                   f"cylinder C1 A=T B=U bore={BORE} rod={ROD} stroke={STROKE} lcA={LC} "
+                   f"lcB={LC} acA={AC} acB={AC} aport={APORT} {extra}")
+
+
+def port_area(d: float) -> float:
+    """Port passage of a cushioned end at distance d from the end: acA + (aport - acA)
+    clip(d/lc, 0, 1), m^2."""
+    return AC + (APORT - AC) * min(max(d / LC, 0.0), 1.0)
+
+
+@pytest.mark.parametrize("v", [-0.1, 0.1])
+def test_cushion_pressure_at_the_end_is_the_orifice_law(v: float) -> None:
+    """With the spear in (here aport = acA: the passage is the cushion orifice over the
+    whole stroke, so the area does not change under the moving piston) the chamber's outflow
+    passes the cushion orifice alone (exit check closed: p_port < p_chamber): retracting at
+    0.1 m/s into the cap end p_chamber - p_port = rho/2 (AA v/(Cd acA))^2 = 435 (7.854e-4/
+    0.62e-5)^2 = 6.980 MPa; extending into the rod end with the annulus, rho/2 (AB v/(Cd
+    acB))^2 = 3.927 MPa. Steady after 20 ms: the chamber's time constant C/(dQ/dp) = (V/beta)
+    (2 dp/Q) is 0.6 ms at most (V <= 5e-5 + AA 2 mm), 33 of them leave e^-33; within 1e-6
+    (Newton's 1 Pa + 1e-6 relative)."""
+    c = circuit("fluid alpha=0 beta=1.5e9", "tank T", "tank U",
+                f"cylinder C1 A=T B=U bore={BORE} rod={ROD} stroke={STROKE} lcA={LC} "
+                f"lcB={LC} acA={AC} acB={AC} aport={AC}")
+    c.set("C1.x", 0.002 if v < 0 else STROKE - 0.002)
+    c.set("C1.v", v)
+    c.step(1e-3, 20)
+    area, node = (AA, "C1.chA.p") if v < 0 else (AB, "C1.chB.p")
+    assert c.signal(node) == pytest.approx(0.5 * RHO * (area * v / (CD * AC)) ** 2, rel=1e-6)
+
+
+@pytest.mark.parametrize("x_end", [0.06, 0.04, 0.025, 0.01])
+def test_cap_cushion_closes_linearly(x_end: float) -> None:
+    """Retracting at v = -0.1 m/s into the cap cushion, the outflow AA |v| = 7.854e-4 m^3/s
+    passes the port passage of area A(x) = acA + (aport - acA) clip(x/lcA): p_chamber -
+    p_port = rho/2 (AA v/(Cd A(x)))^2, 17.5 kPa outside the cushion (x = 0.06, aport) to
+    303 kPa at x = 10 mm. Quasi-steady after 10 ms, lagging the closing area by 2 tau
+    |dA/dt|/A relative, tau = (V/beta)(2 dp/Q) the chamber's time constant: 1.05e-3 at x =
+    10 mm (tau = 66 us, |dA/dt|/A = 7.9 /s), less further out: within 2e-3."""
+    c = cushioned("")
+    v = -0.1
+    c.set("C1.x", x_end - v * 0.01)
+    c.set("C1.v", v)
+    c.step(1e-3, 10)
+    assert c.get("C1.x") == pytest.approx(x_end, abs=1e-12)
+    expect = 0.5 * RHO * (AA * v / (CD * port_area(x_end))) ** 2
+    assert c.signal("C1.chA.p") == pytest.approx(expect, rel=2e-3)
+    assert c.signal("C1.pA") == c.signal("C1.chA.p")
+    assert c.signal("T.p") == 0.0
+
+
+def test_rod_cushion_closes_with_the_annulus() -> None:
+    """Extending into the rod cushion at 0.1 m/s to 10 mm before the end: the annulus
+    outflow AB v = 5.890e-4 m^3/s through A(stroke - x) = 4.8e-5 m^2: rho/2 (AB v/(Cd
+    A))^2 = 170 kPa, within 2e-3 as above."""
+    c = cushioned("")
+    c.set("C1.x", STROKE - 0.011)
+    c.set("C1.v", 0.1)
+    c.step(1e-3, 10)
+    expect = 0.5 * RHO * (AB * 0.1 / (CD * port_area(0.01))) ** 2
+    assert c.signal("C1.chB.p") == pytest.approx(expect, rel=2e-3)
+
+
+def test_exit_check_lets_the_piston_leave_the_cushion_freely() -> None:
+    """Leaving the cap cushion at +0.1 m/s from x = 0 (port at 5 MPa): the inflow AA v
+    passes the port passage A(x) and the exit check in parallel; with pcheck = 0 and prcheck
+    = 10 kPa the check is fully open once p_port - p_chamber > 10 kPa, so at x = 1 mm the
+    drop is rho/2 (AA v/(Cd (A(x) + acheck)))^2 = 435 (7.854e-4/(0.62 2.138e-4))^2 = 15.3 kPa
+    (> 10 kPa: fully open, as assumed), against rho/2 (AA v/(Cd A(x)))^2 = 3.7 MPa without
+    the check. Quasi-steady within 1e-3 as above."""
+    c = cushioned(f"acheck={ACHECK} pcheck=0 prcheck=1e4", ptank=5e6)
+    c.set("C1.x", 0.0)
+    c.set("C1.v", 0.1)
+    c.step(1e-3, 10)
+    drop = 5e6 - c.signal("C1.chA.p")
+    expect = 0.5 * RHO * (AA * 0.1 / (CD * (port_area(0.001) + ACHECK))) ** 2
+    assert drop == pytest.approx(expect, rel=1e-3)
+    assert drop > 1e4
+
+
+def test_cushioned_cylinder_energy_balance_closes() -> None:
+    """Prescribed motion through both cushions: the actuator's work W = int (pA AA - pB AB)
+    v dt, the throttling loss E and the chambers' stored energy add up to zero (no pump):
+    the residual is round-off and Newton tolerance, below 1e-6 of the loss."""
+    c = cushioned(f"acheck={ACHECK}", ptank=1e6)
+    c.set("C1.x", 0.1)
+    c.set("C1.v", -0.1)
+    c.step(1e-3, 100)
+    c.set("C1.v", 0.2)
+    c.step(1e-3, 2000)
+    b = energy_balance(c.signals(), c)
+    assert b.losses["C1"] > 10.0
+    assert abs(b.residual) < 1e-6 * b.losses["C1"]
+
+
+def test_without_cushions_the_chambers_are_the_port_nodes() -> None:
+    c = free_cylinder()
+    assert "C1.chA" not in c.node_names and "C1.chB" not in c.node_names
+
+
+@pytest.mark.parametrize("extra, message", [
+    ("lcA=0.05", "needs the area of its chamber's port, aport"),
+    ("lcA=0.05 aport=1e-4 acA=2e-4", "acA.*must not exceed the port area"),
+    ("lcA=0.05 aport=1e-4 VdA=0", "VdA.*dead volume must be above 0"),
+    ("lcA=0.3 lcB=0.3 aport=1e-4", "lcA \\+ lcB = 0.6 m exceed the stroke 0.5 m"),
+])
+def test_bad_cushions_are_refused(extra: str, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        free_cylinder(extra)
+
+
+def test_plugin_rig_runs_into_its_cap_cushion_at_full_speed() -> None:
+    """The slider rig (tests/test_plugin.py: 200 kg, no friction here) retracting at full
+    command into a 50 mm cap cushion (aport 1e-4 m^2 closing to acA = 1e-6 m^2, exit check
+    1e-4 m^2, VdA 2e-4 m^3), with a port relief on line A at 15 MPa. The load overruns the
+    pump (the rod side cavitates), so the piston runs at the speed the meter-out drop allows,
+    0.142 m/s, into the cushion. In the cushion the chamber pressure follows the orifice law
+    p_chamber - p_A = rho/2 (AA v/(Cd A(x)))^2 at each instant (quasi-steady: the chamber's
+    time constant is below 1 ms against the motion's 0.1 s; measured within 0.3 %; the last
+    0.5 mm, where the tendon limit takes over, excepted): within 1 %.
+    The peak: the cushion decelerates the mass with p_chamber AA = p_B AB + m g + m |a|; the
+    rod side's pressure is at most the supply relief's full-flow pressure p_r = 16.5 MPa, so
+    p_chamber <= (p_r AB + m (g + |a|))/AA = 12.6 MPa + m|a|/AA. The condition for no spike
+    above a relief p_r: m (g + |a|) < p_r (AA - AB) (29 kN at 15 MPa; here m g = 2 kN, and
+    the kinetic energy, 2 J, is spent over the cushion at m|a| ~ 40 N). (A rod
+    end cushion has the ratio AA/AB > 1 instead: its pressure exceeds the supply relief by
+    that ratio, whatever a port relief does.)"""
+    xml = rig_xml(mass=200.0, x0=0.2,
+                  cyl_extra="lcA=0.05 acA=1e-6 aport=1e-4 acheck=1e-4 Fpre=0 fc=0 b=0",
+                  netlist_extra="relief RA in=A out=T pcrack=15e6 pfull=16.5e6 amax=1e-5")
+    m = mujoco.MjModel.from_xml_string(xml.replace("VdA=0 ", "VdA=2e-4 "))
+    d = mujoco.MjData(m)
+    excahyd.equilibrate(m, d)
+    d.ctrl[0] = -1.0
+    rows = []
+    for _ in range(3000):
+        mujoco.mj_step(m, d)
+        s = excahyd.read_signals(m, d)
+        rows.append((s["lift.x"], s["lift.v"], s["lift.chA.p"], s["A.p"], s["B.p"]))
+    x, v, pc, pa, _ = np.array(rows).T
+    assert x[-1] < 1e-3                                   # it reached the end
+    entry = np.argmax(x < LC)
+    assert v[entry] == pytest.approx(-0.142, rel=0.01)    # at full speed
+    area = AC_RIG + (1e-4 - AC_RIG) * np.clip(x / LC, 0.0, 1.0)
+    law = 0.5 * RHO * (AA_RIG * v / (CD * area)) ** 2
+    sel = (x < LC) & (x > 5e-4)
+    assert sel.sum() > 1000
+    assert np.all(np.abs((pc - pa)[sel] / law[sel] - 1.0) < 0.01)
+    bound = (16.5e6 * AB_RIG + 200.0 * 9.81) / AA_RIG
+    assert bound == pytest.approx(12.6e6, rel=0.01)
+    assert pc.max() < bound < 15e6
