@@ -268,3 +268,80 @@ def test_plugin_rig_runs_into_its_cap_cushion_at_full_speed() -> None:
     bound = (16.5e6 * AB_RIG + 200.0 * 9.81) / AA_RIG
     assert bound == pytest.approx(12.6e6, rel=0.01)
     assert pc.max() < bound < 15e6
+
+
+# ---- leakage laws --------------------------------------------------------------------------
+BETA = 1.5e9                  # Pa, the netlists' liquid bulk modulus (alpha = 0: constant)
+MU = 870.0 * 46e-6            # Pa s, dynamic viscosity rho nu of the default fluid
+
+
+def decay_check(c: excahyd.Circuit, signal: str, p0: float, tau: float) -> None:
+    """A trapped volume V drained by a linear leak k: C dp/dt = -k p, C = V/beta, so
+    p = p0 exp(-t/tau), tau = V/(beta k). Stepped at h = tau/1000 to t = tau and 2 tau:
+    SDIRK2's error is of order (h/tau)^2 = 1e-6, Newton's 1 Pa: within 1e-4 of p."""
+    h = tau / 1000.0
+    for n in (1, 2):
+        c.step(h, 1000)
+        assert c.signal(signal) == pytest.approx(p0 * math.exp(-n), rel=1e-4)
+
+
+def test_piston_seal_leak_decays_a_trapped_chamber() -> None:
+    """Cap chamber node A (1e-4 m^3, no dead volume, piston at x = 0 at rest) at 10 MPa,
+    rod side a tank at 0: the seal leak k = 1e-13 m^3/(s*Pa) empties it with tau = V/(beta
+    k) = 1e-4/(1.5e9 1e-13) = 0.667 s."""
+    c = circuit("fluid alpha=0 beta=1.5e9", "tank T", "node A V=1e-4 p0=10e6",
+                f"cylinder C1 A=A B=T bore={BORE} rod={ROD} stroke={STROKE} VdA=0 leak=1e-13")
+    decay_check(c, "A.p", 10e6, 1e-4 / (BETA * 1e-13))
+
+
+def section_leak(ports: str, clearance: float = 10e-6) -> excahyd.Circuit:
+    return circuit("fluid alpha=0 beta=1.5e9", "tank T", *ports.split(";"),
+                   f"section S1 P=P T=T A=A B=B C=T D=T clearance={clearance} dspool=0.025")
+
+
+def k_edge(h0: float, c: float = 10e-6, d: float = 0.025) -> float:
+    """Laminar conductance of a concentric annular gap: pi d c^3/(12 mu L), L = h0."""
+    return math.pi * d * c**3 / (12.0 * MU * h0)
+
+
+def test_spool_clearance_leak_decays_a_trapped_work_port() -> None:
+    """Work port A (1e-4 m^3) at 10 MPa held by the section in neutral (P and T tanks at
+    0): the A->T land (overlap h0_AT = 1 mm, the default) leaks k = pi d c^3/(12 mu h0) =
+    pi 0.025 (1e-5)^3/(12 0.040 1e-3) = 1.636e-13 m^3/(s*Pa) (c = 10 um, d = 25 mm), and the
+    P->A land leaks nothing (its load check is shut: p_P < p_A): tau = V/(beta k) = 0.408 s.
+    The energy the leak dissipates is the stored energy released: the balance closes to
+    1e-6 of it."""
+    c = section_leak("node A V=1e-4 p0=10e6;tank P;tank B")
+    k = k_edge(1e-3)
+    assert k == pytest.approx(1.636e-13, rel=1e-3)
+    decay_check(c, "A.p", 10e6, 1e-4 / (BETA * k))
+    b = energy_balance(c.signals(), c)
+    assert b.losses["S1"] > 1.0
+    assert abs(b.residual) < 1e-6 * b.losses["S1"]
+
+
+def test_spool_clearance_leak_of_the_supply_edge_passes_its_load_check() -> None:
+    """Between tanks (flows algebraic): P at 10 MPa, A at 0, neutral: P->A leaks k_PA dp
+    past its 1.5 mm overlap, k_PA = pi d c^3/(12 mu 1.5e-3) (check fully open: 10 MPa is far
+    above chk_pcrack + chk_prange = 0.3 MPa); reversed (A at 10 MPa, P at 0) the check is
+    shut and only A->T (h0 = 1 mm) leaks: QA = -k_AT 10 MPa. Round-off."""
+    c = section_leak("tank P p=1e7;tank A;tank B")
+    assert c.signal("S1.QA") == pytest.approx(k_edge(1.5e-3) * 1e7, rel=1e-12)
+    assert c.signal("S1.QP") == pytest.approx(2 * k_edge(1.5e-3) * 1e7, rel=1e-12)
+    c = section_leak("tank P;tank A p=1e7;tank B")
+    assert c.signal("S1.QA") == pytest.approx(-k_edge(1e-3) * 1e7, rel=1e-12)
+    assert c.signal("S1.QP") == 0.0
+
+
+def test_no_clearance_no_laminar_leak() -> None:
+    c = section_leak("tank P p=1e7;tank A;tank B", clearance=0.0)
+    assert c.signal("S1.QA") == 0.0
+
+
+def test_motor_case_leak_decays_a_trapped_port() -> None:
+    """Motor at rest with port A trapped (node 1e-4 m^3 plus Vport 1e-4 m^3) at 10 MPa, B
+    and the case drain tanks, no internal leakage (etav = 1): the case leak kcase = 1e-13
+    m^3/(s*Pa) gives tau = V/(beta kcase) = 2e-4/(1.5e9 1e-13) = 1.333 s."""
+    c = circuit("fluid alpha=0 beta=1.5e9", "tank T", "node A V=1e-4 p0=10e6",
+                "motor M1 A=A B=T C=T D=1e-4 etav=1 kcase=1e-13")
+    decay_check(c, "A.p", 10e6, 2e-4 / (BETA * 1e-13))

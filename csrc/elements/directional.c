@@ -117,7 +117,10 @@ const exh_type exh_type_varorifice = {
                    0.2e6, 1e3, 1e7))                                                         \
   X(SE_CHK_AMAX, NUM("chk_amax", "m^2", "load-check area fully open", 0, 3e-4, 1e-7, 1e-2))  \
   X(SE_DRIVE, REF("drive", "actuator", "actuator element whose MuJoCo ctrl drives this "     \
-                  "spool (twin cylinders: one)", EXH_ROLE_ACTUATOR))
+                  "spool (twin cylinders: one)", EXH_ROLE_ACTUATOR))                         \
+  X(SE_CLEAR, NUM("clearance", "m", "radial clearance of the spool in its bore (laminar "    \
+                  "leakage past each overlapped edge); 0 = none", 0, 0, 0, 1e-4))            \
+  X(SE_DSPOOL, NUM("dspool", "m", "spool diameter (with clearance)", 0, 0.025, 1e-3, 0.2))
 EXH_PARAMS(SE, SECTION_PARAMS);
 #define SECTION_SIGNALS(X)                                                                   \
   X(SE_S_SPOOL, SIG("spool", "m", "spool position (positive: P->A and B->T open)",           \
@@ -145,6 +148,11 @@ static int section_setup(exh_build* b, exh_elem* e, char* err, int n) {
   for (int i = 0; i < 4; i++) e->aux[i] = 1.0 / (e->par[SE_STROKE] - e->par[edges[i][1]]);
   e->aux[4] = 1.0 / e->par[SE_CHK_PR];
   e->aux[5] = 1.0 / e->par[SE_CLOSE_CD];
+  /* aux[6]: pi d c^3/(12 mu), the laminar leakage of the spool's annular gap per metre of
+   * overlap (an edge of overlap h0 > 0 leaks aux[6]/h0 (dp), m^3/(s*Pa)) */
+  const exh_fluid* fl = &b->m->fluid;
+  double cl = e->par[SE_CLEAR];
+  e->aux[6] = EXH_PI * e->par[SE_DSPOOL] * cl * cl * cl / (12.0 * fl->rho * fl->nu);
   exh_claim(b, e, spool_order(e, SE_TAU, SE_WN), 1);
   return 0;
 }
@@ -164,6 +172,46 @@ static double series_area(double a1, double a2, double* d1, double* d2, int jac)
     *d1 = *d2 = 0.0; /* not needed without a Jacobian */
   }
   return a1 * a2 / r;
+}
+/* the laminar conductance pi d c^3/(12 mu h0) of edge k (its overlap h0 the gap length), 0
+ * for an edge open at centre (h0 <= 0) */
+static double clearance_k(const exh_elem* e, int k) {
+  double h0 = e->par[section_edges[k][1]];
+  return h0 > 0 ? e->aux[6] / h0 : 0.0;
+}
+/* Laminar leakage through the spool's clearance past each overlapped edge, Q = k dp: A->T
+ * and B->T directly, P->A and P->B behind the load check (it passes as the check opens:
+ * k dp r, r the check's opening from p_P - p_port, so nothing leaks back to P). Adds the
+ * flows and their Jacobian; the flows in the edge directions, and the power dissipated. */
+static double section_clearance(const exh_elem* e, exh_ctx* c, double* qpa, double* qpb,
+                                double* qat, double* qbt) {
+  const int port[2] = {e->node[SE_A], e->node[SE_B]};
+  int nP = e->node[SE_P], nT = e->node[SE_T];
+  double* qs[2] = {qpa, qpb};
+  double* qt[2] = {qat, qbt};
+  double loss = 0;
+  for (int i = 0; i < 2; i++) {
+    int n = port[i];
+    /* P -> port, through the load check */
+    double k = clearance_k(e, i), dp = c->pn[nP] - c->pn[n], dr;
+    double r = exh_sramp((dp - e->par[SE_CHK_PC]) * e->aux[4], 0.1, &dr);
+    double q = k * dp * r, dq = k * (r + dp * dr * e->aux[4]);
+    exh_flow(c, nP, n, q);
+    exh_jflow(c, nP, n, exh_py(c, nP), dq);
+    exh_jflow(c, nP, n, exh_py(c, n), -dq);
+    *qs[i] = q;
+    loss += dp * q;
+    /* port -> T */
+    k = clearance_k(e, 2 + i);
+    dp = c->pn[n] - c->pn[nT];
+    q = k * dp;
+    exh_flow(c, n, nT, q);
+    exh_jflow(c, n, nT, exh_py(c, n), k);
+    exh_jflow(c, n, nT, exh_py(c, nT), -k);
+    *qt[i] = q;
+    loss += dp * q;
+  }
+  return loss;
 }
 static void section_eval(const exh_elem* e, exh_ctx* c) {
   int order = spool_order(e, SE_TAU, SE_WN), col;
@@ -235,6 +283,14 @@ static void section_eval(const exh_elem* e, exh_ctx* c) {
     qbp = path(c, nC, nD, cd, A, k, dA);
     loss += (c->pn[nC] - c->pn[nD]) * qbp;
   }
+  if (e->aux[6] > 0) { /* laminar clearance leakage past the overlapped edges */
+    double lpa, lpb, lat, lbt;
+    loss += section_clearance(e, c, &lpa, &lpb, &lat, &lbt);
+    qpa += lpa;
+    qpb += lpb;
+    qat += lat;
+    qbt += lbt;
+  }
   acc(c, e, 0, loss);
   if (c->sig) {
     double* s = c->sig + e->s0;
@@ -255,7 +311,15 @@ const exh_type exh_type_section = {
     "last D to tank or to a negative-flow-control orifice) and take parallel supply at P "
     "through a load-check valve in series with the P->A / P->B edge (`1/A^2 = 1/A_edge^2 + "
     "1/A_check^2`, check area from p_P - p_port), so the pump unloads through the bypass in "
-    "neutral and oil never flows back from a loaded port to the pump.",
+    "neutral and oil never flows back from a loaded port to the pump. Clearance leakage "
+    "(`clearance` > 0): the spool's annular gap leaks laminarly past each overlapped edge, `Q "
+    "= pi dspool clearance^3 dp/(12 mu h0)` (concentric annulus of radial clearance c, gap "
+    "length the edge's overlap h0 at centre, mu = rho nu of the fluid; an eccentric spool "
+    "leaks up to 2.5 times that), port -> T directly and P -> port behind the load check "
+    "(times its opening, so nothing leaks back to P); an edge open at centre (h0 <= 0) has "
+    "none. It adds to `leak` (a leakage area, turbulent law) and to the flows QA, QB, QP. "
+    "Spool radial clearances are a few micrometres: at c = 5 um, d = 25 mm, h0 = 1 mm and ISO "
+    "VG 46 at 40 degC (mu = 0.040 Pa s) k = 2.0e-14 m^3/(s*Pa), 25 cm^3/min at 20 MPa.",
     .roles = EXH_ROLE_SPOOL,
     EXH_TYPE_PARAMS(SE), EXH_TYPE_SIGNALS(SE), EXH_TYPE_INPUTS(SPOOL),
     .setup = section_setup,

@@ -71,7 +71,8 @@ const exh_type exh_type_pump = {
     .doc = "Fixed-displacement pump (eq. 5 of \"Modeling a fluid power drive of the excavator "
     "equipment\", corrected): ideal flow `Qi = D w/(2 pi)` "
     "less the leakage `kleak (p_out - p_in)`, `kleak = (1 - etav) D speed/(2 pi)/prated`, so "
-    "that the volumetric efficiency is etav at the rated point. Input `speed` (rad/s) may "
+    "that the volumetric efficiency is etav at the rated point; the leakage returns to the "
+    "inlet, which on an open-circuit pump is the tank, where its case drain goes too. Input `speed` (rad/s) may "
     "vary.",
     .roles = EXH_ROLE_PUMP,
     EXH_TYPE_PARAMS(PU), EXH_TYPE_SIGNALS(PU), EXH_TYPE_INPUTS(PUMP),
