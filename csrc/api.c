@@ -51,6 +51,9 @@ EXH_API const char* exh_element_type(const exh_model* m, int i) {
 EXH_API const char* exh_node_name(const exh_model* m, int i) {
   return i >= 0 && i < m->nnode ? m->node[i].name : NULL;
 }
+EXH_API int exh_node_rest(const exh_model* m, int i) {
+  return m && i >= 0 && i < m->nnode ? m->node[i].rest : -1;
+}
 EXH_API int exh_input_index(const exh_model* m, const char* name) {
   for (int i = 0; name && i < m->ninput; i++)
     if (strcmp(m->input_name[i], name) == 0) return i;

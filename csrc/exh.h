@@ -79,6 +79,9 @@ EXH_API const char* exh_signal_unit(const exh_model* m, int i);
 EXH_API const char* exh_element_name(const exh_model* m, int i);
 EXH_API const char* exh_element_type(const exh_model* m, int i);
 EXH_API const char* exh_node_name(const exh_model* m, int i);
+/* For an element's internal node (a cushioned cylinder's chamber behind its port): the node
+ * whose pressure it has at rest; -1 for any other node or a bad index. */
+EXH_API int exh_node_rest(const exh_model* m, int i);
 /* index by name, -1 if absent */
 EXH_API int exh_input_index(const exh_model* m, const char* name);
 EXH_API int exh_signal_index(const exh_model* m, const char* name);

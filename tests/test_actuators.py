@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 import pytest
 from excahyd.energy import energy_balance
-from excahyd.simulate import capture_warnings
+from excahyd.simulate import capture_warnings, function_groups
 from helpers import circuit
 from test_plugin import AA as AA_RIG
 from test_plugin import AB as AB_RIG
@@ -345,3 +345,15 @@ def test_motor_case_leak_decays_a_trapped_port() -> None:
     c = circuit("fluid alpha=0 beta=1.5e9", "tank T", "node A V=1e-4 p0=10e6",
                 "motor M1 A=A B=T C=T D=1e-4 etav=1 kcase=1e-13")
     decay_check(c, "A.p", 10e6, 2e-4 / (BETA * 1e-13))
+
+
+def test_a_cushioned_chamber_belongs_to_its_port_and_function() -> None:
+    """The chamber node sits behind port node A: it shares A's pressure at rest (set with
+    it, and joined to it for equilibrate), and a recording groups it with its cylinder."""
+    c = circuit("node A V=1e-4", "node B V=1e-4",
+                f"cylinder C1 A=A B=B bore={BORE} rod={ROD} stroke={STROKE} Lmin=1 lcA={LC} "
+                f"acA={AC} aport={APORT}")
+    assert c.joined_by_orifices("A") == ["A", "C1.chA"]
+    c.set_pressure("A", 3e6)
+    assert c.signal("C1.chA.p") == 3e6 and c.signal("C1.pA") == 3e6
+    assert function_groups(c)["C1.chA"] == "C1"

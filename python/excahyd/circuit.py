@@ -367,12 +367,18 @@ class Circuit:
 
     def joined_by_orifices(self, node: str) -> list[str]:
         """The node and every node reached from it through fixed orifices (hose and line
-        resistances, ``Role.LINE``), which share its pressure at rest."""
+        resistances, ``Role.LINE``), which share its pressure at rest; an element's internal
+        node (a cushioned cylinder's chamber) joins the node it sits behind."""
         links: dict[str, set[str]] = {}
         for e in self.elements_with(Role.LINE):
             ends = self.flow_ports(e)
             for a in ends:
                 links.setdefault(a, set()).update(b for b in ends if b != a)
+        for i, n in enumerate(self.node_names):
+            rest = self._lib.exh_node_rest(self._m, i)
+            if rest >= 0:
+                links.setdefault(n, set()).add(self.node_names[rest])
+                links.setdefault(self.node_names[rest], set()).add(n)
         seen, todo = {node}, [node]
         while todo:
             for nb in links.get(todo.pop(), ()):
