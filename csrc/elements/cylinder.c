@@ -86,9 +86,10 @@ static const char* cylinder_range(const exh_elem* e, int k, double* lo, double* 
   *hi = L + tol;
   return "the piston's stroke [0, stroke] within 1 % of the stroke (no end stops: kstop = 0)";
 }
-/* A cushioned end has its chamber as a node of its own, "<name>.chA" / "<name>.chB", joined to
- * the port node through the port passage and the exit check; an end without a cushion has
- * the port node as its chamber (as every cylinder without cushions). */
+/* A cushioned end has its chamber as a node of its own, "<name>.chA" / "<name>.chB" (no
+ * netlist node can have that name: names hold no '.'), joined to the port node through the
+ * port passage and the exit check; an end without a cushion has the port node as its chamber
+ * (as every cylinder without cushions). */
 static int cylinder_declare(exh_build* b, exh_elem* e, char* err, int n) {
   static const char* tag[2] = {"chA", "chB"};
   for (int k = 0; k < 2; k++) {
