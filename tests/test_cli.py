@@ -80,6 +80,22 @@ def test_bad_netlist_file_names_file_and_line(tmp_path, capsys):
     assert f"{f}:3: statement 3 (orifice O1)" in err and "'area'" in err
 
 
+@pytest.mark.parametrize("args, message", [
+    (["--input", "lift.x=5"],
+     ("--input 'lift.x=5': input 'lift.x': 5.0 m is outside the range of element 'lift', "
+      "[-0.005, 0.505] m")),
+    (["--input", "lift.v=5", "--duration", "1"], "step to t = 0.101 s: input 'lift.x'"),
+])
+def test_cylinder_past_its_stroke_is_a_one_line_error(args, message, capsys):
+    """rig_cylinder's lift (stroke 0.5 m, no end stops) set or driven past its stroke (at
+    5 m/s from x0 = 0 past 0.505 m after 0.101 s): one line naming the element and its
+    range, exit status 2."""
+    assert main(["circuit", "rig_cylinder", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
 def test_console_script_runs():
     r = subprocess.run([sys.executable, "-m", "excahyd.cli", "circuit", "--duration", "0.1"],
                        check=False, capture_output=True, text=True, timeout=120)

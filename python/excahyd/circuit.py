@@ -463,7 +463,7 @@ class Circuit:
     def _range_message(self, name: str, value: float, rng: tuple[float, float, str]) -> str:
         element = name.rsplit(".", 1)[0]
         unit = self.input_units[self._iidx[name]]
-        return (f"input {name!r}: {value:.6g} {unit} is outside the range of element "
+        return (f"input {name!r}: {float(value)!r} {unit} is outside the range of element "
                 f"{element!r}, [{rng[0]:.6g}, {rng[1]:.6g}] {unit}: {rng[2]}")
 
     def get(self, name: str) -> float:

@@ -75,7 +75,10 @@ def cmd_circuit(args: argparse.Namespace) -> int:
         if k not in c.input_names:
             raise UsageError(f"--input '{inp}': no input '{k}'{did_you_mean(k, c.input_names)}; "
                              f"inputs: {', '.join(c.input_names)}")
-        c.set(k, _float(v, f"--input {k}"))
+        try:
+            c.set(k, _float(v, f"--input {k}"))
+        except ValueError as e:
+            raise UsageError(f"--input '{inp}': {e}") from None
     if not (args.dt > 0 and args.duration > 0):
         raise UsageError("--dt and --duration must be positive")
     n = round(args.duration / args.dt)
