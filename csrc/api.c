@@ -51,6 +51,9 @@ EXH_API const char* exh_element_type(const exh_model* m, int i) {
 EXH_API const char* exh_node_name(const exh_model* m, int i) {
   return i >= 0 && i < m->nnode ? m->node[i].name : NULL;
 }
+EXH_API int exh_node_rest(const exh_model* m, int i) {
+  return m && i >= 0 && i < m->nnode ? m->node[i].rest : -1;
+}
 EXH_API int exh_input_index(const exh_model* m, const char* name) {
   for (int i = 0; name && i < m->ninput; i++)
     if (strcmp(m->input_name[i], name) == 0) return i;
@@ -126,8 +129,16 @@ EXH_API int exh_set_input(const exh_model* m, double* state, int i, double value
     default:
       if (!isfinite(value)) return -1;
   }
+  if (value < m->input_lo[i] || value > m->input_hi[i]) return -1;
   u[i] = value;
   return 0;
+}
+
+EXH_API const char* exh_input_range(const exh_model* m, int i, double* lo, double* hi) {
+  if (!m || i < 0 || i >= m->ninput) return NULL;
+  if (lo) *lo = m->input_lo[i];
+  if (hi) *hi = m->input_hi[i];
+  return m->input_why[i];
 }
 
 EXH_API double exh_get_input(const exh_model* m, const double* state, int i) {
@@ -140,6 +151,8 @@ EXH_API int exh_set_pressure(const exh_model* m, double* state, int node, double
       p < -m->fluid.patm)
     return -1;
   state[m->off_y + m->node[node].yi] = p;
+  for (int n = 0; n < m->nnode; n++) /* the internal nodes that rest at its pressure */
+    if (m->node[n].rest == node) state[m->off_y + m->node[n].yi] = p;
   return 0;
 }
 

@@ -77,6 +77,7 @@ int exh_build_node(exh_build* b, const char* name) {
   n->tank = -1;
   n->decl = -1;
   n->yi = -1;
+  n->rest = -1;
   return m->nnode++;
 }
 
@@ -93,6 +94,9 @@ static void free_model(exh_model* m) {
   for (int i = 0; i < m->nsignal; i++) free(m->signal_name ? m->signal_name[i] : NULL);
   free(m->input_name);
   free(m->input_kind);
+  free(m->input_lo);
+  free(m->input_why);
+  free(m->ranged);
   free((void*)m->input_unit);
   free(m->signal_name);
   free((void*)m->signal_unit);
