@@ -81,9 +81,11 @@ EXH_API double exh_element_param(const exh_model* m, int i, const char* param) {
 EXH_API const char* exh_model_netlist(const exh_model* m) { return m->netlist; }
 
 EXH_API double exh_bulk_modulus(const exh_model* m, double p, double* dEdp) {
-  double d;
-  double E = exh_fluid_beta(&m->fluid, p, &d);
-  if (dEdp) *dEdp = d;
+  /* the engine's modulus: the slope of its pressure over the volume potential at p (for
+   * alpha > 0 the potential table's, which follows the entrained-air formula) */
+  double E, dE;
+  exh_fluid_press(&m->fluid, exh_fluid_phi(&m->fluid, p), NULL, &E, &dE);
+  if (dEdp) *dEdp = E > 0.0 ? dE / E : 0.0;
   return E;
 }
 
@@ -139,7 +141,7 @@ EXH_API int exh_set_pressure(const exh_model* m, double* state, int node, double
   if (!m || !state || node < 0 || node >= m->nnode || m->node[node].yi < 0 || !isfinite(p) ||
       p < -m->fluid.patm)
     return -1;
-  state[m->off_y + m->node[node].yi] = p;
+  state[m->off_y + m->node[node].yi] = exh_fluid_phi(&m->fluid, p); /* the node's state */
   return 0;
 }
 
@@ -162,13 +164,13 @@ EXH_API double exh_actuator_output(const exh_model* m, exh_work* w, const double
                                    int element) {
   const exh_elem* e = actuator(m, element);
   if (!e) return 0.0;
-  exh_node_pressures(m, state + m->off_y, w->pn);
+  exh_node_pressures(m, state + m->off_y, w->pn, w->hint);
   return e->type->actuator->force(e, w->pn, state + m->off_u, state + m->off_d);
 }
 
 EXH_API void exh_actuator_outputs(const exh_model* m, exh_work* w, const double* state, int n,
                                   const int* elements, double* out) {
-  exh_node_pressures(m, state + m->off_y, w->pn);
+  exh_node_pressures(m, state + m->off_y, w->pn, w->hint);
   for (int k = 0; k < n; k++) {
     const exh_elem* e = actuator(m, elements[k]);
     out[k] = e ? e->type->actuator->force(e, w->pn, state + m->off_u, state + m->off_d) : 0.0;

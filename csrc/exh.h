@@ -105,14 +105,16 @@ EXH_API void exh_state_init(const exh_model* m, double* state);
  * is unchanged. */
 EXH_API int exh_set_input(const exh_model* m, double* state, int i, double value);
 EXH_API double exh_get_input(const exh_model* m, const double* state, int i);
-/* Set the pressure of node i (not a tank) in the state, Pa. -1 if refused. The next step
+/* Set the pressure of node i (not a tank) in the state, Pa (stored as the node's volume
+ * potential, int_0^p dp'/E(p'): the state the integrator conserves). -1 if refused. The next step
  * then starts Newton from the state itself, not from the last step's trend. */
 EXH_API int exh_set_pressure(const exh_model* m, double* state, int node, double p);
 /* Where the parts of the state array lie (EXH_PART_*). Returns the part's length and its
  * offset in *offset; -1 for an unknown part. */
 enum {
   EXH_PART_INPUT = 0,     /* inputs: commands, actuator motion, shaft speeds */
-  EXH_PART_DYNAMIC = 1,   /* dynamic states: node pressures, spool travels, pump displacements,
+  EXH_PART_DYNAMIC = 1,   /* dynamic states: node volume potentials (exh_set_pressure), spool
+                             travels, pump displacements,
                              poppets */
   EXH_PART_ACC = 2,       /* energy and volume accumulators */
   EXH_PART_DISCRETE = 3,  /* discrete states (brake timers) */

@@ -24,43 +24,67 @@ typedef struct {
   double patm_1n;  /* patm^(1/npoly), derived */
   double inv_n;    /* 1/npoly, derived */
   double ptk;      /* rho Recrit^2 nu^2 pi/8, Pa*m^2: orifice transition pressure pt = ptk/(Cd^2 A) */
-  double* etab;    /* alpha > 0: cubic Hermite table of E over absolute pressure, or NULL */
+  double phivap;   /* the volume potential at pvap, derived (solver.cav counts nodes below it) */
+  double* ptab;    /* alpha > 0: the pressure as a function of the volume potential, quintic
+                    * segments (EXH_PTAB_STRIDE doubles each), or NULL */
 } exh_fluid;
 
-/* the entrained-air modulus table: segments indexed by the exponent and the top
- * EXH_ETAB_BITS mantissa bits of the absolute pressure (1 Pa .. 2^32 Pa) */
-#define EXH_ETAB_BITS 4
-#define EXH_ETAB_OCT 32
-#define EXH_ETAB_N (EXH_ETAB_OCT << EXH_ETAB_BITS)
-/* build it (6 doubles a segment); NULL when out of memory */
+/* The node state is the liquid-volume potential phi(p) = int_0^p dp'/E(p') (gauge p, so
+ * phi(0) = 0; dimensionless: the logarithmic strain of the liquid), and the pressure its
+ * inverse p(phi), with E = dp/dphi (docs/numerics.md). For alpha > 0 p(phi) is tabulated
+ * over segments whose ends lie at 1/16 octave of absolute pressure (1 Pa .. 2^32 Pa): on
+ * each, P is the quintic in t = (phi - phi0)/dphi that matches P, E and dE/dphi of the
+ * entrained-air formula at both ends (dphi = int dP/E over the segment by Gauss-Legendre
+ * quadrature). Segment layout: [phi0, 1/dphi, c0 .. c5], P = sum c_k t^k. */
+#define EXH_PTAB_BITS 4
+#define EXH_PTAB_OCT 32
+#define EXH_PTAB_N (EXH_PTAB_OCT << EXH_PTAB_BITS)
+#define EXH_PTAB_STRIDE 8
+/* build it (NULL when out of memory) */
 double* exh_fluid_table(const exh_fluid* f);
-
-/* effective bulk modulus at gauge pressure p, and its derivative d(beta)/dp */
+/* the entrained-air formula's modulus at gauge p (no table), and dE/dp: for the table build
+ * and for reference */
 double exh_fluid_beta(const exh_fluid* f, double p, double* dbeta_dp);
-/* absolute pressure floor inside the entrained-air formula, Pa */
-#define EXH_PABS_MIN 1.0
-/* The entrained-air modulus table's cubic Hermite segment for absolute pressure P (1 Pa <=
- * P < 2^32 Pa), picked from the bits of P: its binary exponent and the top EXH_ETAB_BITS
- * bits of its mantissa (fluid.c builds the table); derivative by P in *dbeta_dp. */
-static inline double exh_etab_lookup(const double* etab, double P, double* dbeta_dp) {
-  unsigned long long bits;
-  __builtin_memcpy(&bits, &P, sizeof bits);
-  int e = (int)((bits >> 52) & 0x7ff) - 1023;
-  int k = (int)((bits >> (52 - EXH_ETAB_BITS)) & ((1u << EXH_ETAB_BITS) - 1));
-  const double* s = etab + 6 * ((e << EXH_ETAB_BITS) + k);
-  double t = (P - s[0]) * s[1], t2 = t * t, t3 = t2 * t;
-  double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2,
-         h11 = t3 - t2;
-  double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d11 = 3 * t2 - 2 * t;
-  *dbeta_dp = (d00 * (s[2] - s[3]) + d10 * s[4] + d11 * s[5]) * s[1];
-  return h00 * s[2] + h10 * s[4] + h01 * s[3] + h11 * s[5];
-}
-/* exh_fluid_beta with the table path inlined (the node loop of every evaluation) */
-static inline double exh_fluid_beta_fast(const exh_fluid* f, double p, double* dbeta_dp) {
-  double P = f->patm + p;
-  if (f->alpha > 0.0 && f->etab && P >= EXH_PABS_MIN && P < 0x1p32)
-    return exh_etab_lookup(f->etab, P, dbeta_dp);
-  return exh_fluid_beta(f, p, dbeta_dp);
+/* volume potential of gauge pressure p (p <= -patm: -HUGE_VAL's stand-in -1e300) */
+double exh_fluid_phi(const exh_fluid* f, double p);
+/* the table part of exh_fluid_press (alpha > 0); *hint: a segment to start the search from
+ * (any value; it is updated: a cache that never changes the result), or NULL */
+double exh_fluid_press_tab(const exh_fluid* f, double phi, int* hint, double* E, double* dE);
+/* Gauge pressure of volume potential phi, with E = dp/dphi (the effective bulk modulus)
+ * and dE = dE/dphi. alpha = 0: p = beta phi above pvap; below, the modulus falls as
+ * beta u^8, u = (p + patm)/(pvap + patm), so phi = phiv + span/(7 beta) (1 - u^-7) with
+ * span = pvap + patm: u = (1 + 7 beta (phiv - phi)/span)^(-1/7), which tends to 0 (vacuum)
+ * as phi -> -inf and never passes it. */
+static inline double exh_fluid_press(const exh_fluid* f, double phi, int* hint, double* E,
+                                     double* dE) {
+  if (f->alpha > 0.0) {
+    /* the hinted segment when it holds phi (the usual case in a Newton iteration): the
+     * quintic inline, by Horner for P, dP/dt and d2P/dt2 */
+    const int s = hint ? *hint : -1;
+    const double* g = f->ptab + EXH_PTAB_STRIDE * (s >= 0 && s < EXH_PTAB_N ? s : 0);
+    if (s >= 0 && s < EXH_PTAB_N && phi >= g[0] && phi < g[EXH_PTAB_STRIDE]) {
+      const double t = (phi - g[0]) * g[1], *c = g + 2;
+      double d1 = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
+      double d2 = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]));
+      *E = d1 * g[1];
+      *dE = d2 * g[1] * g[1];
+      return c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5])))) - f->patm;
+    }
+    return exh_fluid_press_tab(f, phi, hint, E, dE);
+  }
+  if (phi >= f->phivap) {
+    *E = f->beta;
+    *dE = 0.0;
+    return f->beta * phi;
+  }
+  double span = f->pvap + f->patm;
+  double w = 1.0 + 7.0 * f->beta * (f->phivap - phi) / span;
+  double u = __builtin_pow(w, -1.0 / 7.0);
+  double u2 = u * u, u4 = u2 * u2, u8 = u4 * u4;
+  *E = f->beta * u8;
+  /* dE/dphi = dE/dp E = (8 beta u^7/span) beta u^8 */
+  *dE = 8.0 * f->beta * f->beta * u8 * u4 * u2 * u / span;
+  return u * span - f->patm;
 }
 /* Orifice flow from a to b for pressure drop dp = pa - pb through area A: turbulent law with
  * a C1 laminar region; derivatives by dp and by A. Inline (as are the two below): these are
@@ -334,6 +358,10 @@ struct exh_work_ {
   double* q;       /* net inflow per node, m^3/s [nnode] */
   double* vol;     /* volume per node, m^3 [nnode] */
   double* dvol;    /* its rate, m^3/s [nnode] */
+  double* ey;      /* E = dp/dphi of each pressure state at the last evaluation, Pa [npress] */
+  double* dey;     /* dE/dphi, Pa [npress] */
+  int* hint;       /* per node, the potential table's segment last used: a search cache that
+                      never changes a result [nnode] */
   double* J;       /* dense n*n Jacobian, then iteration matrix and its LU [n*n] */
   double* lu;      /* the LU factors packed for the solve (exh_lu_factor) [lu.nnz] */
   double* memo;    /* per element, 3 values an eval caches from its inputs (NaN: empty); a
@@ -399,10 +427,16 @@ static inline void exh_jflow(exh_ctx* c, int a, int b, int col, double dq) {
 }
 /* y index of a node's pressure, -1 for a tank */
 static inline int exh_py(const exh_ctx* c, int node) { return c->m->node_yi[node]; }
-/* every node's pressure from the dynamic states y (a tank's own pressure for tanks) */
-static inline void exh_node_pressures(const exh_model* m, const double* y, double* pn) {
+/* every node's pressure from the dynamic states y, whose node states are volume
+ * potentials (a tank's own pressure for tanks); hint: a work's per-node segment cache
+ * (exh_work.hint) or NULL */
+static inline void exh_node_pressures(const exh_model* m, const double* y, double* pn,
+                                      int* hint) {
   const int* yi = m->node_yi;
-  for (int i = 0; i < m->nnode; i++) pn[i] = yi[i] >= 0 ? y[yi[i]] : m->node_ptank[i];
+  double E, dE;
+  for (int i = 0; i < m->nnode; i++)
+    pn[i] = yi[i] >= 0 ? exh_fluid_press(&m->fluid, y[yi[i]], hint ? hint + i : NULL, &E, &dE)
+                       : m->node_ptank[i];
 }
 
 /* ---- build (model.c) ------------------------------------------------------ */

@@ -160,11 +160,13 @@ int exh_name_io(exh_model* m, char* err, int errlen) {
   return 0;
 }
 
-/* absolute tolerance per dynamic state: 1 Pa for pressures, the type's for its states */
+/* absolute tolerance per dynamic state: 1 Pa for pressures (as a volume potential at the
+ * liquid's modulus: 1 Pa/beta, a pascal's worth of liquid compression), the type's for its
+ * states */
 int exh_tolerances(exh_model* m, char* err, int errlen) {
   m->yscale = (double*)malloc(sizeof(double) * (size_t)m->ny);
   if (!m->yscale) return exh_oom(err, errlen);
-  for (int i = 0; i < m->npress; i++) m->yscale[i] = 1.0; /* Pa */
+  for (int i = 0; i < m->npress; i++) m->yscale[i] = 1.0 / m->fluid.beta; /* 1 Pa */
   for (int i = 0; i < m->nelem; i++) {
     exh_elem* e = &m->elem[i];
     for (int k = 0; k < e->ny; k++)
@@ -224,7 +226,7 @@ void exh_init_state(const exh_model* m, double* state) {
   double* u = state + m->off_u;
   double* y = state + m->off_y;
   for (int i = 0; i < m->nnode; i++)
-    if (m->node[i].yi >= 0) y[m->node[i].yi] = m->node[i].p0;
+    if (m->node[i].yi >= 0) y[m->node[i].yi] = exh_fluid_phi(&m->fluid, m->node[i].p0);
   double* ds = state + m->off_d;
   for (int i = 0; i < m->nelem; i++)
     if (m->elem[i].type->init) m->elem[i].type->init(m, &m->elem[i], u, y, ds);

@@ -124,7 +124,7 @@ static void free_model(exh_model* m) {
   free(m->netlist);
   free(m->source);
   free(m->tabpool);
-  free(m->fluid.etab);
+  free(m->fluid.ptab);
   exh_lu_free(&m->lu);
   exh_free_stmts(m->stmt, m->nstmt);
   free(m);
@@ -319,14 +319,16 @@ static int read_statement(exh_build* b, const exh_stmt* s, int* nsingle, char* e
   return 0;
 }
 
-/* the fluid's derived constants and its modulus table */
+/* the fluid's derived constants and its potential table */
 static int finish_fluid(exh_fluid* fl, char* err, int errlen) {
   fl->patm_1n = pow(fl->patm, 1.0 / fl->npoly);
   fl->inv_n = 1.0 / fl->npoly;
   fl->ptk = fl->rho * fl->recrit * fl->recrit * fl->nu * fl->nu * EXH_PI / 8.0;
+  fl->phivap = fl->pvap / fl->beta; /* alpha = 0: the liquid's potential, exh_fluid_phi's */
   if (fl->alpha > 0.0) {
-    fl->etab = exh_fluid_table(fl);
-    if (!fl->etab) return exh_oom(err, errlen);
+    fl->ptab = exh_fluid_table(fl);
+    if (!fl->ptab) return exh_oom(err, errlen);
+    fl->phivap = exh_fluid_phi(fl, fl->pvap);
   }
   return 0;
 }

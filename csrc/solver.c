@@ -1,5 +1,10 @@
 /* Network assembly and the stiff integrator.
  *
+ * A node's state is its liquid-volume potential phi = int_0^p dp/E (exh_fluid_press gives
+ * p, E = dp/dphi and dE/dphi), integrated as dphi/dt = (sum Q - dV/dt)/(V + C_wall E):
+ * a closed chamber's rate is then -V'/V whatever its pressure, so oil volume is conserved
+ * through the vapour pressure, where E falls by orders of magnitude (docs/numerics.md).
+ *
  * Scheme: the two-stage, stiffly accurate SDIRK of order 2 (Alexander 1977),
  * gamma = 1 - 1/sqrt(2):
  *   stage 1 (backward Euler to t + gamma h): Y1 - gamma h f(Y1) = y_n
@@ -46,17 +51,23 @@ exh_work* exh_work_new(const exh_model* m) {
   int n = m->ny, nn = m->nnode, na = m->nacc > 0 ? m->nacc : 1;
   w->n = n;
   int nz = m->lu.nnz > 0 ? m->lu.nnz : 1; /* 0 while the model is being built */
-  size_t total = (size_t)4 * (size_t)nn + (size_t)n * (size_t)n + (size_t)nz +
+  size_t total = (size_t)6 * (size_t)nn + (size_t)n * (size_t)n + (size_t)nz +
                  (size_t)8 * (size_t)n + (size_t)4 * (size_t)na + (size_t)3 * (size_t)m->nelem;
   double* p = (double*)calloc_lines(total * sizeof(double));
-  if (!p) {
+  w->hint = (int*)malloc(sizeof(int) * (size_t)(nn > 0 ? nn : 1));
+  if (!p || !w->hint) {
+    free(p);
+    free(w->hint);
     free(w);
     return NULL;
   }
+  for (int i = 0; i < nn; i++) w->hint[i] = -1;
   w->pn = p; p += nn;
   w->q = p; p += nn;
   w->vol = p; p += nn;
   w->dvol = p; p += nn;
+  w->ey = p; p += nn;
+  w->dey = p; p += nn;
   w->J = p; p += (size_t)n * (size_t)n;
   w->lu = p; p += nz;
   w->memo = p; p += (size_t)3 * (size_t)m->nelem;
@@ -78,6 +89,7 @@ exh_work* exh_work_new(const exh_model* m) {
 
 void exh_work_free(exh_work* w) {
   if (!w) return;
+  free(w->hint);
   free(w->pn);
   free(w);
 }
@@ -87,7 +99,13 @@ void exh_eval(const exh_model* m, exh_work* w, const double* u, const double* y,
               double* arate, double* sig) {
   const int nn = m->nnode;
   const int* yi = m->node_yi;
-  exh_node_pressures(m, y, w->pn);
+  const exh_fluid* fl = &m->fluid;
+  /* pressures from the node states (volume potentials), with E = dp/dphi and dE/dphi */
+  for (int i = 0; i < nn; i++) {
+    const int r = yi[i];
+    w->pn[i] = r >= 0 ? exh_fluid_press(fl, y[r], &w->hint[i], &w->ey[r], &w->dey[r])
+                      : m->node_ptank[i];
+  }
   memset(w->q, 0, sizeof(double) * (size_t)nn);
   memset(w->dvol, 0, sizeof(double) * (size_t)nn);
   memcpy(w->vol, m->node_vfix, sizeof(double) * (size_t)nn);
@@ -113,9 +131,17 @@ void exh_eval(const exh_model* m, exh_work* w, const double* u, const double* y,
     const exh_elem* e = m->evals[i];
     e->type->eval(e, &c);
   }
-  /* continuity per node: dp/dt = (q - dV/dt) / C(p), C = V/E(p) + C_wall */
-  const exh_fluid* fl = &m->fluid;
+  /* The elements gave flows and their derivatives by the pressures: by the chain rule,
+   * d/dphi_c = E_c d/dp_c, a column scaling of every row by the column's modulus. */
   const int n = m->ny;
+  if (J && !pattern)
+    for (int r = 0; r < n; r++)
+      for (int t = m->jr_start[r]; t < m->jr_start[r + 1]; t++) {
+        const int col = m->jr_col[t];
+        if (col < m->npress) J[r * n + col] *= w->ey[col];
+      }
+  /* continuity per node in the volume potential phi (dphi = dp/E):
+   * q - dV/dt = (V/E + C_wall) dp/dt = (V + C_wall E) dphi/dt */
   for (int i = 0; i < nn; i++) {
     double p = w->pn[i];
     double net = w->q[i] - w->dvol[i];
@@ -134,15 +160,12 @@ void exh_eval(const exh_model* m, exh_work* w, const double* u, const double* y,
     }
     const int r = yi[i];
     if (r < 0) continue;
-    double db;
-    double beta = exh_fluid_beta_fast(fl, p, &db);
-    /* 1/C = 1/(V/E + C_wall) = E/(V + C_wall E): one division */
-    double ic = beta / (V + m->node_cwall[i] * beta);
+    const double cw = m->node_cwall[i];
+    double ic = 1.0 / (V + cw * w->ey[r]);
     f[r] = net * ic;
     if (J && !pattern) {
-      double dC = -V * db / (beta * beta);
       for (int t = m->jr_start[r]; t < m->jr_start[r + 1]; t++) J[r * n + m->jr_col[t]] *= ic;
-      J[r * n + r] -= net * ic * ic * dC;
+      J[r * n + r] -= net * ic * ic * cw * w->dey[r];
     }
   }
 }
@@ -205,8 +228,7 @@ static int load_kept(const exh_model* m, exh_work* w, double dh) {
  * change their conductance by orders of magnitude). Leaves the accumulator
  * rates of the last evaluation in g. have_f: 1 when w->f and g already hold f(Y) at
  * time s (from the Jacobian evaluation), 2 when w->f holds an estimate of it (stage 2's
- * K1, no accumulator rates). Returns 0, -1 (no convergence) or -2
- * (converged to a pressure below absolute vacuum). */
+ * K1, no accumulator rates). Returns 0 or -1 (no convergence). */
 static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, double s,
                   double dh, double* g, int have_f) {
   const int n = m->ny;
@@ -243,13 +265,9 @@ static int newton(const exh_model* m, exh_work* w, const double* u, double* Y, d
       Y[i] += relax * w->dy[i];
       w->dyp[i] = w->dy[i];
     }
-    if (nr <= 1.0 && !(estimated && it == 0)) {
-      /* a stage below absolute vacuum is no solution of the physical problem (the
-       * modulus vanishes there, so it would be a false fixed point) */
-      for (int i = 0; i < m->npress; i++)
-        if (Y[i] < -m->fluid.patm) return -2;
-      return 0;
-    }
+    /* (no stage can lie below absolute vacuum: the volume potential maps every real value
+     * to a pressure above it) */
+    if (nr <= 1.0 && !(estimated && it == 0)) return 0;
     /* at most EXH_MAX_REFRESH refreshes a solve: one that needs more oscillates (a valve
      * switching between iterates) and fails, splitting the substep; refreshing at each of
      * its iterations only made the failure expensive */
@@ -291,15 +309,12 @@ static int substep(const exh_model* m, exh_work* w, const double* u, double* y, 
   memcpy(w->an, a, sizeof(double) * (size_t)na);
   /* stage 1's starting guess: y_n, or, in the step's first substep when the state continues
    * the last step, y_n moved on at the last step's rate to stage 1's time,
-   * y_n + gamma hs (y_n - y_{n-1})/h (a pressure that this would take below absolute vacuum
-   * keeps y_n). Newton then needs a third iteration less often; the solution is the same.
+   * y_n + gamma hs (y_n - y_{n-1})/h. Newton then needs a third iteration less often; the solution is the same.
    * Later substeps of a split step do not start on that trajectory: no predictor there. */
   memcpy(w->yg, y, sizeof(double) * (size_t)n);
   if (w->pred && s0 == 0.0) {
     const double c1 = GAMMA * hs / w->h;
     for (int i = 0; i < n; i++) w->yg[i] += c1 * w->dlast[i];
-    for (int i = 0; i < m->npress; i++)
-      if (w->yg[i] < -m->fluid.patm) w->yg[i] = y[i];
   }
   /* iteration matrix: the one kept from an earlier step when it was formed for this
    * gamma h (Newton refreshes it when it contracts slowly), else from the Jacobian at
@@ -330,13 +345,15 @@ static int substep(const exh_model* m, exh_work* w, const double* u, double* y, 
      * exactly when q < 1/gamma - 1 = 2.414 (z < -2.414). Behind a check valve that
      * then closes, or below vacuum where the modulus vanishes, such an overshoot
      * would stay; an element that shuts during stage 2 leaves Y2 = rhs, q = 2.414
-     * exactly. So a substep in which any pressure with a significant stage-1 change
-     * (|Y1 - y_n| > eabs) shows q < 2.45 (z < -2.3 for a linear mode) is redone by
+     * exactly. So a substep in which any node state (a volume potential: the ratio is
+     * that of its changes) with a significant stage-1 change (E |Y1 - y_n| > eabs, E
+     * dphi being the change as a pressure) shows q < 2.45 (z < -2.3 for a linear mode) is redone by
      * backward Euler, whose factor 1/(1 - z) is positive for every z. Smooth motion
      * (q near 3.4) and turning points (q near 1/gamma^2) keep second order. */
     for (int i = 0; i < m->npress; i++) {
       double d1 = w->yg[i] - w->yn[i];
-      if (fabs(d1) <= m->eabs) continue;
+      /* the change as a pressure, dp = E dphi, with E of stage 2's last evaluation */
+      if (!(fabs(d1) * w->ey[i] > m->eabs)) continue;
       double d2 = y[i] - w->yn[i];
       if ((d1 > 0 ? d2 : -d2) < 2.45 * fabs(d1)) {
         rc = -2;
@@ -413,7 +430,7 @@ int exh_step(const exh_model* m, exh_work* w, double* state, double h) {
     if (fabs(y[i]) < 1e-280) y[i] = 0.0;
   int cav = 0;
   for (int i = 0; i < m->nnode; i++)
-    if (m->node[i].yi >= 0 && y[m->node[i].yi] < m->fluid.pvap) cav++;
+    if (m->node[i].yi >= 0 && y[m->node[i].yi] < m->fluid.phivap) cav++;
   /* keep the matrix for the next step only if it served this one well: one Newton
    * iteration per stage; otherwise the next step starts from a fresh Jacobian */
   if (w->iters > 2 * w->subs) w->jst[0] = 0.0;

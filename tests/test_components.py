@@ -696,12 +696,15 @@ def test_varorifice_table_and_lag() -> None:
 
 
 def test_bulk_modulus_table_matches_the_formula() -> None:
-    """The engine evaluates the entrained-air modulus from a cubic Hermite table (segments of
-    1/16 octave of absolute pressure). Against the formula of parameters.md, written here:
+    """The engine's modulus with entrained air is the slope dp/dphi of its tabulated pressure
+    over the volume potential (docs/numerics.md: quintic segments between ends at 1/16 octave
+    of absolute pressure, matching P, E and dE/dphi there). Against the formula of
+    parameters.md, written here:
     E = El [1 + a (pa/P)^(1/n)] / [1 + a pa^(1/n) El / (n P^((n+1)/n))], P = pa + p, over
-    -pa + 1 Pa .. 1 GPa: relative error of E below 1e-6 (Hermite error ~ w^4/384 E'''' with
-    w = 1/16 of P: ~4e-8 times a shape factor of order 1-10), and of dE/dp below 1e-4
-    (the interpolant's derivative is one order less accurate). Also the alpha = 0 vapour
+    -pa + 1 Pa .. 1 GPa: relative error of E below 1e-6 (the quintic Hermite's slope error is
+    ~ w^5 times the sixth derivative, w = ln(1 + 1/16) = 0.06 in the log of P: ~1e-8 times a
+    shape factor of order 1-10), and of dE/dp below 1e-4 (the quintic's second derivative,
+    one order less accurate). Measured: 8e-9 and 2e-6 at most. Also the alpha = 0 vapour
     model: E = beta above pvap,
     beta ((p + pa)/(pvap + pa))^8 below, 0 at vacuum."""
     c = excahyd.Circuit("excahyd 1; fluid alpha=0.005 beta=1.6e9 n=1.4; tank T; "

@@ -418,8 +418,9 @@ class Circuit:
                    "history": StatePart.HIST}
 
     def state_part(self, part: str) -> slice:
-        """Where a part of the state vector lies: ``inputs``, ``dynamic`` (pressures, spool
-        travels, pump displacements, poppets), ``accumulators`` (energies, volumes),
+        """Where a part of the state vector lies: ``inputs``, ``dynamic`` (node states: each
+        node's liquid-volume potential int_0^p dp/E, which stands for its pressure, see
+        ``set_pressure`` and docs/numerics.md; spool travels, pump displacements, poppets), ``accumulators`` (energies, volumes),
         ``discrete`` (brake timers), ``counters`` (solver), ``matrix`` (kept iteration
         matrix), ``history`` (the last step's change, for the stage-1 predictor)."""
         off = self._ffi.new("int*")
@@ -446,7 +447,7 @@ class Circuit:
         return float(self._lib.exh_get_input(self._m, self._sp, i))
 
     def set_pressure(self, node: str, p: float) -> None:
-        """Set a node's pressure state (Pa, gauge)."""
+        """Set a node's pressure (Pa, gauge): the state stores its volume potential."""
         try:
             i = self.node_names.index(node)
         except ValueError:
