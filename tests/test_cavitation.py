@@ -226,3 +226,50 @@ def test_retract_and_stop_peak_pressures():
     assert p1[0] > 7e6
     np.testing.assert_allclose(p1, p2, rtol=0.02)
     assert pb1.min() < 0 and pb2.min() < 0
+
+
+def test_closed_chamber_with_entrained_air_conserves_its_oil():
+    """The same prescribed piston on the shipped fluid (alpha = 0.005 of air at atmospheric
+    pressure, n = 1.4): the rod chamber falls from 0.3 MPa to about -70 kPa as its air
+    expands (by hand: the air, a (pa/P)^(1/n) = 0.2 % of the oil at 0.4 MPa absolute, takes
+    up the 1 % of volume the piston adds at P = pa (0.005/0.012)^1.4 = 0.29 pa). The
+    potential is then the engine's table of the entrained-air formula, and the oil is
+    L = V exp(phi(p)) with phi(p) = int_0^p dp/E(p) of the formula, by quadrature here (the
+    table's modulus is within 1e-8 of the formula, test_components.py, which moves L by
+    1e-8 of phi V ~ 2e-13 m^3). Requirement as for alpha = 0: drift below 1e-9 m^3 per cycle
+    at h = 1 ms. Measured: 1.4e-15 m^3 per cycle, p down to -73 kPa (integrating the
+    pressure: 8e-8 m^3 per cycle)."""
+    from scipy.integrate import quad
+
+    n_, a_ = 1.4, 0.005
+
+    def e_air(p: float) -> float:
+        big_p = PA + p
+        return BETA * (1 + a_ * (PA / big_p) ** (1 / n_)) / (
+            1 + a_ * PA ** (1 / n_) * BETA / (n_ * big_p ** ((n_ + 1) / n_)))
+
+    def phi_air(p: float) -> float:
+        return quad(lambda s: 1.0 / e_air(s), 0.0, p, epsabs=1e-16, epsrel=1e-13, limit=200)[0]
+
+    c = excahyd.Circuit(
+        f"excahyd 1; fluid alpha={a_} n={n_} beta={BETA}; tank T; "
+        f"cylinder C A=A B=B bore={BORE} rod={ROD} stroke={STROKE} x0={X0} VdA={VDA} "
+        f"VdB={VDB} Fpre=0 fc=0 b=0")
+    c.set_pressure("A", PA0)
+    c.set_pressure("B", PB0)
+    h, f, amp, ncyc = 1e-3, 18.0, 4e-3, 4
+    w = 2 * math.pi * f
+    x = X0
+    oil, pmin = [], np.inf
+    for k in range(round(ncyc / f / h) + 1):
+        oil.append(c["B.V"] * math.exp(phi_air(c["B.p"])))
+        pmin = min(pmin, c["B.p"])
+        x1 = X0 + amp * math.sin(w * (k + 1) * h)
+        c.set("C.v", (x1 - x) / h)
+        x = x1
+        c.step(h)
+    assert c["solver.fails"] == 0
+    assert -80e3 < pmin < -60e3
+    oil = np.array(oil)
+    assert abs(oil[-1] - oil[0]) / ncyc < 1e-9
+    assert np.ptp(oil) < 1e-10
