@@ -27,7 +27,8 @@ Compared on the same equations, error = max over t = 10, 20, ..., 100 ms of |p -
 - SciPy solve_ivp BDF and Radau (adaptive, analytic Jacobian) at rtol = 1e-2 ... 1e-10.
 p_ref: Radau at rtol = 1e-13. Check: the engine at h = 1e-6 with Newton rtol = 1e-12 against
 p_ref (printed). Saves docs/work_precision.png and prints the tables quoted in
-docs/benchmarks.md.
+docs/benchmarks.md. A second, cavitating case (cavitation_study: a closed chamber driven
+through the vapour pressure, exact reference from its volume invariant) is printed last.
 
     python benchmarks/work_precision.py [--quick] [--png docs/work_precision.png]
 """
@@ -284,6 +285,96 @@ def cost_at(runs: list[Run], err: float, key: str) -> tuple[float, str]:
     return math.nan, ""
 
 
+# ---- the cavitating case: a closed chamber driven through the vapour pressure -------------
+# The rod chamber of a closed cylinder (bore 120 mm, rod 85 mm, 2.1 L at x0, 0.3 MPa,
+# alpha = 0, pvap = 0) is driven by a prescribed piston x = x0 + 4 mm sin(2 pi 18 Hz t),
+# about 1 % of its volume into vapour each cycle. Exact solution: its liquid-volume
+# potential phi(p) = int_0^p dp/E obeys phi + ln V = const (docs/numerics.md), with
+# E = beta above pvap and beta u^8 below (u = (p + pa)/(pvap + pa)); the engine moves the
+# piston at a constant velocity within each step, so V at the step ends is the exact V(t)
+# there and so is the reference. Error: max over the samples (every 1/(10 f)) of |p - p_ref|,
+# in Pa. SciPy integrates the same chamber in the pressure, dp/dt = -E(p) V'(t)/V(t).
+CAV_BORE, CAV_ROD, CAV_X0, CAV_STROKE, CAV_V = 0.12, 0.085, 0.15, 0.45, 2.1e-3
+CAV_AB = math.pi / 4 * (CAV_BORE**2 - CAV_ROD**2)  # m^2
+CAV_P0, CAV_F, CAV_AMP, CAV_CYCLES = 0.3e6, 18.0, 4e-3, 4
+CAV_BETA = 1.6e9  # Pa
+
+
+def cav_phi(p: float) -> float:
+    """phi(p) for alpha = 0, pvap = 0: p/beta above, pa/(7 beta) (1 - u^-7) below."""
+    return p / CAV_BETA if p >= 0 else PATM / (7 * CAV_BETA) * (1 - ((p + PATM) / PATM) ** -7)
+
+
+def cav_p(ph: float) -> float:
+    """Its inverse."""
+    return CAV_BETA * ph if ph >= 0 else PATM * (1 - 7 * CAV_BETA * ph / PATM) ** (-1 / 7) - PATM
+
+
+def cav_volume(t: float) -> tuple[float, float]:
+    """Rod chamber volume V(t) (m^3) and V'(t) for the sine piston."""
+    w = 2 * math.pi * CAV_F
+    return (CAV_V - CAV_AB * CAV_AMP * math.sin(w * t),
+            -CAV_AB * CAV_AMP * w * math.cos(w * t))
+
+
+def cavitation_study(quick: bool) -> None:
+    """Work-precision of the cavitating chamber: the engine (Python API, fixed h) against
+    SciPy BDF, Radau and RK45 in the pressure form. Prints a table: error (Pa), steps,
+    f-evals, and the oil drift per cycle, V exp(phi(p)) at the end less at the start."""
+    t_end = CAV_CYCLES / CAV_F
+    ts = np.arange(1, 10 * CAV_CYCLES + 1) / (10 * CAV_F)
+    inv = cav_phi(CAV_P0) + math.log(CAV_V)
+    pref = np.array([cav_p(inv - math.log(cav_volume(t)[0])) for t in ts])
+    oil0 = CAV_V * math.exp(cav_phi(CAV_P0))
+    print("\n# cavitating chamber (closed, driven 1 % into vapour at 18 Hz; p_ref exact): "
+          f"p_ref from {pref.min():.3g} to {pref.max():.3g} Pa")
+    print("| method | h or rtol | max error Pa | steps | f-evals | oil drift m^3/cycle |")
+    print("|---|---:|---:|---:|---:|---:|")
+    vda = CAV_V - CAV_AB * (CAV_STROKE - CAV_X0)
+    net = (f"excahyd 1; fluid alpha=0 beta={CAV_BETA:g} pvap=0; tank T; "
+           f"cylinder C A=A B=B bore={CAV_BORE} rod={CAV_ROD} stroke={CAV_STROKE} "
+           f"x0={CAV_X0} VdA={CAV_V - math.pi / 4 * CAV_BORE**2 * CAV_X0:.17g} "
+           f"VdB={vda:.17g} Fpre=0 fc=0 b=0")
+    for h in ([2e-3, 1e-3, 5e-4, 2e-4, 1e-4, 5e-5] if not quick else [1e-3, 1e-4]):
+        c = excahyd.Circuit(net)
+        c.set_pressure("A", 1e6)
+        c.set_pressure("B", CAV_P0)
+        n = round(t_end / h)
+        every = round(n / len(ts))
+        x, out, its, tk = CAV_X0, [], 0, []
+        for k in range(n):
+            x1 = CAV_X0 + CAV_AMP * math.sin(2 * math.pi * CAV_F * (k + 1) * h)
+            c.set("C.v", (x1 - x) / h)
+            x = x1
+            c.step(h)
+            its += int(c["solver.iter"] + c["solver.substeps"])
+            if (k + 1) % every == 0:  # samples at step ends, where V is exact
+                out.append(c["B.p"])
+                tk.append((k + 1) * h)
+        pk = np.array([cav_p(inv - math.log(cav_volume(t)[0])) for t in tk])
+        drift = (c["B.V"] * math.exp(cav_phi(c["B.p"])) - oil0) / CAV_CYCLES
+        print(f"| engine (Python API) | {h:.3g} | {np.max(np.abs(np.array(out) - pk)):.3g} "
+              f"| {n} | {its} | {drift:.2e} |")
+
+    def rhs_p(t: float, y: np.ndarray) -> np.ndarray:
+        p = float(y[0])
+        e = CAV_BETA if p >= 0 else CAV_BETA * (max(p + PATM, 0.0) / PATM) ** 8
+        v, dv = cav_volume(t)
+        return np.array([-e * dv / v])
+
+    for method in ("BDF", "Radau", "RK45"):
+        for rtol in ([1e-3, 1e-5, 1e-7, 1e-9] if not quick else [1e-3, 1e-6]):
+            sol = solve_ivp(rhs_p, (0.0, t_end), [CAV_P0], method=method, rtol=rtol,
+                            atol=rtol * 1e5, t_eval=ts)
+            if not sol.success:
+                print(f"| SciPy {method} | {rtol:.0e} | failed: {sol.message} | | | |")
+                continue
+            drift = (cav_volume(t_end)[0] * math.exp(cav_phi(float(sol.y[0][-1]))) - oil0
+                     ) / CAV_CYCLES
+            print(f"| SciPy {method} | {rtol:.0e} | {np.max(np.abs(sol.y[0] - pref)):.3g} | "
+                  f"- | {sol.nfev + sol.njev} | {drift:.2e} |")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--png", default=str(HERE.parent / "docs" / "work_precision.png"))
@@ -385,6 +476,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"| {name} | {b1}{st:.0f} | {b2}{fe:.0f} | {b3}{wl * 1e3:.2f} | "
                   f"{wl / ew:.1f} | {fe / ef:.2f} |")
 
+    cavitation_study(a.quick)
     plot(runs, a.png)
     print(f"\n# wrote {a.png}")
     return 0
