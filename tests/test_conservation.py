@@ -125,7 +125,8 @@ def test_volume_balance_every_node(dt: float) -> None:
 
     Tolerance: the pressure the Newton iteration returns differs from the one consistent with
     the accumulated flows by at most its last increment, |dy| <= 1 Pa + rtol |p| (the stopping
-    test, yscale = 1 Pa), once per implicit stage (2 per substep). So
+    test, yscale = 1 Pa; the node state is the potential phi = p/beta here, whose test is
+    1 Pa/beta + rtol |phi|, the same), once per implicit stage (2 per substep). So
     |Vin - dV - int C dp| <= 2 n_substeps C_max (1 Pa + rtol p_max) + quadrature error of the
     sampled trapezoid, estimated by comparing it with the trapezoid on every second sample.
     (The accumulators take the flows of the last iterate before the final Newton update, so
