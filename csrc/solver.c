@@ -309,8 +309,8 @@ static int substep(const exh_model* m, exh_work* w, const double* u, double* y, 
   memcpy(w->an, a, sizeof(double) * (size_t)na);
   /* stage 1's starting guess: y_n, or, in the step's first substep when the state continues
    * the last step, y_n moved on at the last step's rate to stage 1's time,
-   * y_n + gamma hs (y_n - y_{n-1})/h. Newton then needs a third iteration less often; the solution is the same.
-   * Later substeps of a split step do not start on that trajectory: no predictor there. */
+   * y_n + gamma hs (y_n - y_{n-1})/h. Newton then needs a third iteration less often; the
+   * solution is the same. Later substeps of a split step do not start on that trajectory: no predictor there. */
   memcpy(w->yg, y, sizeof(double) * (size_t)n);
   if (w->pred && s0 == 0.0) {
     const double c1 = GAMMA * hs / w->h;

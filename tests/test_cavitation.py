@@ -46,10 +46,10 @@ def pressure(ph):
     return np.where(ph >= 0, BETA * ph, PA * np.abs(1 - 7 * BETA * ph / PA) ** (-1 / 7) - PA)
 
 
-def closed_rig() -> excahyd.Circuit:
+def closed_rig(solver: str = "") -> excahyd.Circuit:
     """The cylinder with both ports closed (a closed-centre valve shut, no leakage)."""
     c = excahyd.Circuit(
-        f"excahyd 1; fluid alpha=0 beta={BETA} pvap=0; tank T; "
+        f"excahyd 1; fluid alpha=0 beta={BETA} pvap=0; {solver} tank T; "
         f"cylinder C A=A B=B bore={BORE} rod={ROD} stroke={STROKE} x0={X0} VdA={VDA} "
         f"VdB={VDB} Fpre=0 fc=0 b=0")
     c.set_pressure("A", PA0)
@@ -89,12 +89,12 @@ def test_closed_chamber_through_vapour_conserves_its_oil():
     assert np.ptp(oil) < 1e-10
 
 
-def ring(h: float, v0: float = -0.15, t_end: float = 0.5):
+def ring(h: float, v0: float = -0.15, t_end: float = 0.5, solver: str = ""):
     """The mass on the closed cylinder, moving down at v0 when the valve shut (t = 0): its
     ringing frequency (Hz, from the downward zero crossings of v) and the fraction of time
     the rod chamber is below vapour (crossings of phi_B = 0, interpolated linearly in phi,
     which is smooth in time, unlike p, which kinks at pvap)."""
-    c = closed_rig()
+    c = closed_rig(solver)
     v = v0
     n = round(t_end / h)
     vs, ph = np.empty(n), np.empty(n)
@@ -163,7 +163,12 @@ def test_ringing_with_a_chamber_clipping_at_vapour():
     vapour fraction within 2 percentage points; both runs also agree with the reference
     (1 %: the coupling's shift (h w)^2/24 = 0.16 % at 1 ms; 2 points). Measured: 30.917 Hz
     and 40.19 % at 1 ms, 30.927 Hz and 40.26 % at 0.1 ms; integrating the pressure (before)
-    gave 33.06 Hz and 36.1 % at 1 ms against 30.59 Hz and 41.1 % at 0.1 ms."""
+    gave 33.06 Hz and 36.1 % at 1 ms against 30.59 Hz and 41.1 % at 0.1 ms.
+    What is left at 1 ms is the mechanics' coupling, not the circuit: the circuit with 10
+    substeps a step, or with Newton rtol = 1e-9, rings at the same frequency within 1e-6
+    (measured: 6e-9 and 0; the closed chambers' rates do not depend on their states, so
+    Newton is exact at once and SDIRK2 only integrates ln V(t) over a step in which the
+    piston moves at a constant velocity)."""
     f_ref, frac_ref = reference_ring()
     assert 30.0 < f_ref < 32.0 and 0.35 < frac_ref < 0.45
     f1, frac1 = ring(1e-3)
@@ -173,6 +178,10 @@ def test_ringing_with_a_chamber_clipping_at_vapour():
     for f, frac in ((f1, frac1), (f2, frac2)):
         assert f == pytest.approx(f_ref, rel=0.01)
         assert abs(frac - frac_ref) < 0.02
+    for solver in ("solver substeps=10;", "solver rtol=1e-9;"):
+        f3, frac3 = ring(1e-3, solver=solver)
+        assert f3 == pytest.approx(f1, rel=1e-6)
+        assert frac3 == pytest.approx(frac1, abs=1e-6)
 
 
 def stop_rig() -> excahyd.Circuit:
