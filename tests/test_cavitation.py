@@ -108,8 +108,14 @@ def ring(h: float, v0: float = -0.15, t_end: float = 0.5, solver: str = ""):
     cross = [t[i] - vs[i] * h / (vs[i + 1] - vs[i]) for i in range(n - 1)
              if vs[i] > 0 >= vs[i + 1]]
     t0, t1 = cross[0], cross[-1]
+    return (len(cross) - 1) / (t1 - t0), time_below(t, ph, t0, t1) / (t1 - t0)
+
+
+def time_below(t: np.ndarray, ph: np.ndarray, t0: float, t1: float) -> float:
+    """Time within [t0, t1] with the potential samples ph (at times t) below 0 (vapour),
+    the crossings interpolated linearly in phi."""
     below = 0.0
-    for i in range(n - 1):
+    for i in range(len(t) - 1):
         lo, hi = max(t[i], t0), min(t[i + 1], t1)
         if hi <= lo:
             continue
@@ -117,9 +123,9 @@ def ring(h: float, v0: float = -0.15, t_end: float = 0.5, solver: str = ""):
         if (a < 0) == (b < 0):
             below += (hi - lo) * (a < 0)
             continue
-        tc = t[i] + a * h / (a - b)
+        tc = t[i] + a * (t[i + 1] - t[i]) / (a - b)
         below += max(0.0, min(hi, tc) - lo) if a < 0 else max(0.0, hi - max(lo, tc))
-    return (len(cross) - 1) / (t1 - t0), below / (t1 - t0)
+    return below
 
 
 def reference_ring(v0: float = -0.15):
@@ -188,13 +194,14 @@ def stop_rig() -> excahyd.Circuit:
     """The rig with its supply: a 60 cm^3/rev pump at 157 rad/s (1.5e-3 m^3/s) and an 18 MPa
     relief, a section with its centre bypass closed (closed centre) and small metering edges
     (A->T, B->T 6e-5 m^2) whose spool closes in a few tau = 5 ms, 1 L hoses to each port,
-    cylinder friction at its defaults."""
+    no cylinder friction (the ringing then lasts, and with it the visits to vapour)."""
     c = excahyd.Circuit(
         f"excahyd 1; fluid alpha=0 beta={BETA} pvap=0; tank T; node P V=1e-3; node A V=1e-3; "
         "node B V=1e-3; pump H1 in=T out=P D=60e-6 speed=157.08 etav=0.95 prated=16e6; "
         "relief KP1 in=P out=T pcrack=18e6 pfull=20e6 amax=2e-5; "
         "section V1 P=P T=T A=A B=B C=P D=T amax_CD=0 amax_AT=6e-5 amax_BT=6e-5 tau=0.005; "
-        f"cylinder C A=A B=B bore={BORE} rod={ROD} stroke=0.6 x0=0.45 VdA=1e-4 VdB=1e-4")
+        f"cylinder C A=A B=B bore={BORE} rod={ROD} stroke=0.6 x0=0.45 VdA=1e-4 VdB=1e-4 "
+        "Fpre=0 fc=0 b=0")
     c.set_pressure("A", (M * G + 0.5e6 * AB) / AA)
     c.set_pressure("B", 0.5e6)
     return c
@@ -217,24 +224,31 @@ def retract_and_stop(h: float, t_stop: float = 0.25, t_end: float = 0.6):
     pa, pb = np.array(pa), np.array(pb)
     peaks = [pa[i] for i in range(1, len(pa) - 1) if pa[i - 1] <= pa[i] > pa[i + 1]
              and pa[i] > 2.5e6]
-    return np.array(peaks[:4]), pb
+    # time at vapour from 50 ms after the stop (the spool is shut: B is a closed chamber,
+    # whose potential is smooth in time) to the end
+    t = t_stop + h * (np.arange(len(pb)) + 1)
+    frac = time_below(t, phi(pb), t_stop + 0.05, t[-1]) / (t[-1] - t_stop - 0.05)
+    return np.array(peaks[:4]), frac
 
 
 def test_retract_and_stop_peak_pressures():
     """Retracting at full command the mass runs down at 0.26 m/s (pump-limited: 1.5e-3/AB
-    = 0.27 m/s), and at t = 0.25 s the spool closes: the cap chamber, 1.9 L with its hose,
-    stops the mass against the oil spring (peak 8.0 MPa), the rod chamber falls to vapour,
-    and the mass rings down on the chambers. Requirement: the first four cap-pressure peaks
-    at h = 1 ms within 2 % of those at 0.1 ms; the rod chamber does reach vapour after the
-    stop (the transient is the cavitating case). Measured: 8.00, 7.61, 7.26, 6.93 MPa, at
-    most 0.11 % from 0.1 ms (integrating the pressure: 0.53 %; this rig, whose rod chamber
-    is at vapour for 6 % of the ringing only, is not where the old scheme failed most)."""
-    p1, pb1 = retract_and_stop(1e-3)
-    p2, pb2 = retract_and_stop(1e-4)
+    = 0.27 m/s), and at t = 0.25 s (x = 0.39 m) the spool closes: the cap chamber stops the
+    mass against its oil spring while the rod chamber, expanding, falls to vapour. By hand:
+    VA = 1e-4 + AA 0.39 + 1e-3 (hose) = 5.5e-3 m^3, k_A = beta AA^2/VA = 3.7e7 N/m, and the
+    2 t at 0.26 m/s (70 J) raise pA by sqrt(2 E k_A)/AA = 6.4 MPa over the 1.7 MPa that
+    holds the load: 8.1 MPa. The mass then rings on the chambers, its rod chamber at vapour
+    for a quarter of each cycle. Requirements: the first four cap-pressure peaks at h = 1 ms
+    within 2 % of those at 0.1 ms, and the time at vapour within 2 points. Measured: peaks
+    8.02, 8.04, 8.03, 8.04 MPa, at most 0.11 % from 0.1 ms; at vapour 25.1 % at both steps
+    (integrating the pressure: peaks up to 2.0 % off, 33.2 % at vapour against 25.8 %)."""
+    p1, frac1 = retract_and_stop(1e-3)
+    p2, frac2 = retract_and_stop(1e-4)
     assert len(p1) == len(p2) == 4
-    assert p1[0] > 7e6
+    assert 7.5e6 < p1[0] < 8.5e6
     np.testing.assert_allclose(p1, p2, rtol=0.02)
-    assert pb1.min() < 0 and pb2.min() < 0
+    assert 0.15 < frac2 < 0.35
+    assert abs(frac1 - frac2) < 0.02
 
 
 def test_closed_chamber_with_entrained_air_conserves_its_oil():
