@@ -12,7 +12,7 @@ EXH_INPUTS(SPOOL, EXH_CMD_INPUTS);
 /* ---- the paths of spool valves (section, valve43) ----------------------------------------- */
 /* a path a -> b whose area A depends on the spool travel only (column col, dA/dz = dadz);
  * its loss is added to *loss; returns the flow */
-static double travel_path(exh_ctx* c, int a, int b, double cd, double A, int col, double dadz,
+EXH_INLINE double travel_path(exh_ctx* c, int a, int b, double cd, double A, int col, double dadz,
                           double* loss) {
   int k[3] = {col, -1, -1};
   double dA[3] = {dadz, 0, 0};
@@ -22,7 +22,7 @@ static double travel_path(exh_ctx* c, int a, int b, double cd, double A, int col
 }
 /* metering edge ed = {amax, h0, table} from a to b opening with travel s = sgn z (sgn = 1 for
  * an edge that opens with positive travel, -1 for negative); irange = 1/(stroke - h0) */
-static double edge_path(exh_ctx* c, const exh_elem* e, const int ed[3], double irange,
+EXH_INLINE double edge_path(exh_ctx* c, const exh_elem* e, const int ed[3], double irange,
                         double sgn, double z, int col, int a, int b, double cd, double leak,
                         double* loss) {
   double d;
@@ -31,7 +31,7 @@ static double edge_path(exh_ctx* c, const exh_elem* e, const int ed[3], double i
 }
 /* the same edge in series with a load check (cracking pc, 1/range ipr, area camax) whose
  * opening follows p_a - p_b: 1/A^2 = 1/A_edge^2 + 1/A_check^2 */
-static double checked_edge_path(exh_ctx* c, const exh_elem* e, const int ed[3], double irange,
+EXH_INLINE double checked_edge_path(exh_ctx* c, const exh_elem* e, const int ed[3], double irange,
                                 double sgn, double z, int col, int a, int b, double cd,
                                 double leak, double pc, double ipr, double camax,
                                 double* loss) {
@@ -51,7 +51,7 @@ static double checked_edge_path(exh_ctx* c, const exh_elem* e, const int ed[3], 
 }
 /* area of a path open in neutral that closes as |z| grows: amax (1 - clip(|z|/close)) with
  * iclose = 1/close, or the table (ktab) against |z|; dA/dz in *dadz */
-static double centre_area(const exh_elem* e, int ktab, int kmax, double iclose, double z,
+EXH_INLINE double centre_area(const exh_elem* e, int ktab, int kmax, double iclose, double z,
                           double* dadz) {
   double s = fabs(z), sgn = z >= 0 ? 1.0 : -1.0, A, d;
   if (e->tab[ktab].n > 0) {
