@@ -112,6 +112,8 @@ static const exh_unit units[] = {
     DEC("N*m/rad", "N*m/rad", 0, "1"),
     DEC("N*m*s/rad", "N*m*s/rad", 0, "1"),
     DEC("m^3/(s*Pa)", "m^3/(s*Pa)", 0, "1"),
+    DEC("K", "K", 0, "1"),
+    DEC("K^-1", "K^-1", 0, "1"),
 };
 #define NUNIT ((int)(sizeof units / sizeof units[0]))
 
@@ -131,6 +133,7 @@ static const struct {
     {"N*s/m", "a damping"},         {"N/m", "a stiffness"},
     {"N/Pa", "a force per pressure"}, {"N*m/rad", "a torsional stiffness"},
     {"N*m*s/rad", "a torsional damping"}, {"m^3/(s*Pa)", "a leakage coefficient"},
+    {"K", "a temperature"},         {"K^-1", "a thermal expansion coefficient"},
     {"-", "dimensionless"},
 };
 

@@ -15,7 +15,7 @@ const exh_type exh_type_header = {
 /* ======================================================================== */
 /* fluid                                                                      */
 #define FLUID_PARAMS(X)                                                                      \
-  X(FL_RHO, NUM("rho", "kg/m^3", "density", 0, 870, 500, 2000))                              \
+  X(FL_RHO, NUM("rho", "kg/m^3", "density (at 15 degC when T is given)", 0, 870, 500, 2000))  \
   X(FL_BETA, NUM("beta", "Pa", "bulk modulus of the gas-free liquid (add hose compliance "  \
                  "with `node Kwall`)", 0, 1.5e9, 1e7, 1e11))                                 \
   X(FL_ALPHA, NUM("alpha", "-", "entrained gas volume / liquid volume at atmospheric "       \
@@ -29,13 +29,74 @@ const exh_type exh_type_header = {
                  -101325, 0))                                                                \
   X(FL_RE, NUM("Recrit", "-", "critical Reynolds number of the orifice laminar-turbulent "   \
                "transition", 0, 150, 1, 1e5))                                                \
-  X(FL_PATM, NUM("patm", "Pa", "atmospheric pressure, absolute", 0, 101325, 5e4, 2e5))
+  X(FL_PATM, NUM("patm", "Pa", "atmospheric pressure, absolute", 0, 101325, 5e4, 2e5))     \
+  X(FL_T, NUM("T", "K", "oil temperature in kelvin (not degC), 233.15 .. 423.15 (-40 .. 150 "  \
+              "degC); then nu and rho follow from it, grade, nu100 and alphaT, and `rho` is "  \
+              "the density at 15 degC. 0 (default): no temperature model, nu and rho as "      \
+              "given", 0, 0, 0, 423.15))                                                     \
+  X(FL_GRADE, NUM("grade", "-", "ISO 3448 viscosity grade (with T): the kinematic viscosity " \
+                  "at 40 degC in cSt, one of 2 3 5 7 10 15 22 32 46 68 100 150 220 320 460 "  \
+                  "680 1000 1500 2200 3200", 0, 46, 2, 3200))                                \
+  X(FL_NU100, NUM("nu100", "m^2/s", "kinematic viscosity at 100 degC (required with T; "     \
+                  "from the oil's data sheet; about 6.8e-6 for a VG 46 of viscosity index "  \
+                  "100 by ASTM D2270)", 0, 0, 0, 1e-3))                                      \
+  X(FL_ALPHAT, NUM("alphaT", "K^-1", "volumetric thermal expansion coefficient (with T); the " \
+                   "default is typical of mineral hydraulic oils (6-7e-4 /K), an estimate", 0, \
+                   6.5e-4, 0, 2e-3))
 EXH_PARAMS(FL, FLUID_PARAMS);
+/* ASTM D341 (Walther): log10(log10(nu + 0.7)) = A - B log10(T), nu in cSt, T in K, through
+ * (313.15 K, nu40) and (373.15 K, nu100); nu40, nu100 and the result in m^2/s */
+static double walther_nu(double nu40, double nu100, double T) {
+  const double t1 = log10(313.15), t2 = log10(373.15);
+  double w1 = log10(log10(nu40 * 1e6 + 0.7)), w2 = log10(log10(nu100 * 1e6 + 0.7));
+  double B = (w1 - w2) / (t2 - t1), A = w1 + B * t1;
+  return (pow(10.0, pow(10.0, A - B * log10(T))) - 0.7) * 1e-6;
+}
 static int fluid_declare(exh_build* b, exh_elem* e, char* err, int n) {
+  static const int with_t[] = {FL_GRADE, FL_NU100, FL_ALPHAT};
+  static const double grades[] = {2, 3, 5, 7, 10, 15, 22, 32, 46, 68, 100, 150, 220, 320, 460,
+                                  680, 1000, 1500, 2200, 3200};
   exh_fluid* fl = &b->m->fluid;
   fl->rho = e->par[FL_RHO]; fl->beta = e->par[FL_BETA]; fl->alpha = e->par[FL_ALPHA];
   fl->npoly = e->par[FL_N]; fl->nu = e->par[FL_NU]; fl->pvap = e->par[FL_PVAP];
   fl->recrit = e->par[FL_RE]; fl->patm = e->par[FL_PATM];
+  double T = e->par[FL_T], grade = e->par[FL_GRADE], nu100 = e->par[FL_NU100];
+  if (T == 0.0) {
+    for (int i = 0; i < COUNT(with_t); i++)
+      if (e->given[with_t[i]])
+        return exh_stmt_error(e, err, n, "parameter '%s': needs the temperature T",
+                              FL_par[with_t[i]].name);
+    return 0;
+  }
+  if (T < 233.15)
+    return exh_stmt_error(e, err, n, "parameter 'T': %g K is below 233.15 K (-40 degC), the "
+                          "lowest temperature of the viscosity law (0: no temperature model)",
+                          T);
+  if (e->given[FL_NU])
+    return exh_stmt_error(e, err, n, "parameter 'nu': give either nu or T (with grade and "
+                          "nu100), not both");
+  if (!(nu100 > 0.0))
+    return exh_stmt_error(e, err, n, "parameter 'nu100': required with T");
+  int iso = 0;
+  for (int i = 0; i < COUNT(grades); i++) iso |= grade == grades[i];
+  if (!iso)
+    return exh_stmt_error(e, err, n, "parameter 'grade': %g is no ISO 3448 viscosity grade",
+                          grade);
+  if (!(nu100 < grade * 1e-6))
+    return exh_stmt_error(e, err, n, "parameter 'nu100': %g m^2/s is not below the viscosity "
+                          "at 40 degC of grade %g (%g m^2/s)", nu100, grade, grade * 1e-6);
+  fl->nu = walther_nu(grade * 1e-6, nu100, T);
+  fl->rho = e->par[FL_RHO] * (1.0 - e->par[FL_ALPHAT] * (T - 288.15));
+  /* the two-constant Walther form holds down to 2 cSt (ASTM D341) */
+  const double nulo = 2e-6, nuhi = FL_par[FL_NU].hi;
+  if (!(fl->nu >= nulo && fl->nu <= nuhi))
+    return exh_stmt_error(e, err, n, "parameter 'T': the viscosity at %g K, %g m^2/s, is "
+                          "outside the valid range of the viscosity law [%g, %g]", T, fl->nu,
+                          nulo, nuhi);
+  const exh_param_def* prho = &FL_par[FL_RHO];
+  if (!(fl->rho >= prho->lo && fl->rho <= prho->hi))
+    return exh_stmt_error(e, err, n, "parameter 'T': the density at %g K, %g kg/m^3, is "
+                          "outside rho's valid range [%g, %g]", T, fl->rho, prho->lo, prho->hi);
   return 0;
 }
 const exh_type exh_type_fluid = {
@@ -47,7 +108,17 @@ const exh_type exh_type_fluid = {
     "With alpha = 0 the modulus is constant above `pvap` and falls as `beta u^8`, "
     "`u = (p + patm)/(pvap + patm)`, below it (a vapour volume that grows while the node is "
     "emptied), so a cavitating node holds just below pvap and never reaches vacuum. Nodes "
-    "below pvap are counted in `solver.cav`.",
+    "below pvap are counted in `solver.cav`.\n\n"
+    "Oil temperature: with `T` (kelvin) the kinematic viscosity follows the Walther equation "
+    "of ASTM D341, `log10(log10(nu + 0.7)) = A - B log10(T)` (nu in cSt, T in K), A and B "
+    "fitted through the grade's viscosity at 40 degC (313.15 K, `grade` cSt) and `nu100` at "
+    "100 degC (373.15 K); D341 gives this two-constant form for nu >= 2 cSt, and a T whose "
+    "viscosity falls outside 2 cSt .. 1e-2 m^2/s is an error. The density is "
+    "`rho (1 - alphaT (T - 288.15))`, `rho` taken at 15 degC. Giving `nu` as well as `T` is "
+    "an error, and so are grade, nu100 or alphaT without `T`. The bulk modulus `beta` does not "
+    "follow T: that of gas-free mineral oil falls with temperature (of the order of 0.5 %/K), "
+    "but how depends on the oil and on pressure, so give `beta` at the temperature from the "
+    "oil's data. Without `T` nu, rho and beta are used as given.",
     .roles = EXH_ROLE_FLUID,
     .unnamed = 1,
     EXH_TYPE_PARAMS(FL),
