@@ -38,8 +38,8 @@ const exh_type exh_type_header = {
                   "at 40 degC in cSt, one of 2 3 5 7 10 15 22 32 46 68 100 150 220 320 460 "  \
                   "680 1000 1500 2200 3200", 0, 46, 2, 3200))                                \
   X(FL_NU100, NUM("nu100", "m^2/s", "kinematic viscosity at 100 degC (required with T; "     \
-                  "from the oil's data sheet; about 6.8e-6 for a VG 46 of viscosity index "  \
-                  "100 by ASTM D2270)", 0, 0, 0, 1e-3))                                      \
+                  "from the oil's data sheet; an estimate for a VG 46 mineral oil of "      \
+                  "viscosity index ~100: 6.8e-6)", 0, 0, 0, 1e-3))                           \
   X(FL_ALPHAT, NUM("alphaT", "K^-1", "volumetric thermal expansion coefficient (with T); the " \
                    "default is typical of mineral hydraulic oils (6-7e-4 /K), an estimate", 0, \
                    6.5e-4, 0, 2e-3))
