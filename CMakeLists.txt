@@ -33,7 +33,7 @@ set(EXH_ELEMENTS
   csrc/elements/statements.c csrc/elements/valves.c csrc/elements/pressure.c
   csrc/elements/directional.c csrc/elements/pumps.c csrc/elements/cylinder.c
   csrc/elements/motor.c csrc/elements/sources.c csrc/elements/storage.c
-  csrc/elements/lines.c csrc/elements/registry.c)
+  csrc/elements/lines.c csrc/elements/engine.c csrc/elements/registry.c)
 set(EXH_SOURCES
   csrc/fluid.c ${EXH_ELEMENTS} csrc/netlist.c csrc/units.c csrc/model.c csrc/layout.c csrc/solver.c
   csrc/sparse.c csrc/api.c csrc/override.c csrc/loadcheck.c csrc/plugin.c)

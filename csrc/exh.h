@@ -171,8 +171,10 @@ enum {
   EXH_ROLE_PUMP = 128,      /* puts shaft work into the oil (the energy books' source) */
   EXH_ROLE_LINE = 256,      /* a fixed line resistance (hose, pipe): the nodes it joins share
                                one pressure at rest */
-  EXH_ROLE_WORKLINE = 512   /* a valve inside an actuator's work line (load holding): its nodes
+  EXH_ROLE_WORKLINE = 512,  /* a valve inside an actuator's work line (load holding): its nodes
                                belong to that actuator's function */
+  EXH_ROLE_ENGINE = 1024    /* a prime mover whose shaft speed is a dynamic state: an
+                               `engine=` reference of a pump names it */
 };
 EXH_API int exh_type_index(const char* name);       /* type index by name, -1 if none */
 EXH_API int exh_type_roles(int t);                  /* EXH_ROLE_* flags, 0 for a bad index */

@@ -112,6 +112,9 @@ static const exh_unit units[] = {
     DEC("N*m/rad", "N*m/rad", 0, "1"),
     DEC("N*m*s/rad", "N*m*s/rad", 0, "1"),
     DEC("m^3/(s*Pa)", "m^3/(s*Pa)", 0, "1"),
+    DEC("kg*m^2", "kg*m^2", 0, "1"),
+    DEC("J/kg", "J/kg", 0, "1"),
+    DEC("MJ/kg", "J/kg", 6, "1e6"),
 };
 #define NUNIT ((int)(sizeof units / sizeof units[0]))
 
@@ -131,6 +134,7 @@ static const struct {
     {"N*s/m", "a damping"},         {"N/m", "a stiffness"},
     {"N/Pa", "a force per pressure"}, {"N*m/rad", "a torsional stiffness"},
     {"N*m*s/rad", "a torsional damping"}, {"m^3/(s*Pa)", "a leakage coefficient"},
+    {"kg*m^2", "a moment of inertia"}, {"J/kg", "a heating value"},
     {"-", "dimensionless"},
 };
 

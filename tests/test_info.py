@@ -249,7 +249,8 @@ def test_note_format():
         assert got["H1"] == {"in": "netlist", "out": "netlist", "D": "[S] vendor sheet",
                              "speed": "[E] a 4-pole motor, 12 L/min [D]",
                              "etav": "[E] section 1: 0.90-0.94",
-                             "prated": "[E] section 1: 0.90-0.94"}
+                             "prated": "[E] section 1: 0.90-0.94",
+                             "etahm": "default", "engine": "default"}
         whole = "[E] common guesses, section 3: 1-3 MPa"
         kp1 = got["KP1"]
         assert (kp1["pcrack"], kp1["pfull"], kp1["amax"]) == (whole, whole, whole)

@@ -86,6 +86,9 @@ EXPECTED = {
     "N*m/rad": ("2e7N*m/rad", "N*m/rad", 2e7),
     "N*m*s/rad": ("4e5N*m*s/rad", "N*m*s/rad", 4e5),
     "m^3/(s*Pa)": ("1e-13m^3/(s*Pa)", "m^3/(s*Pa)", 1e-13),
+    "kg*m^2": ("2.5kg*m^2", "kg*m^2", 2.5),
+    "J/kg": ("4.26e7J/kg", "J/kg", 4.26e7),
+    "MJ/kg": ("42.5MJ/kg", "J/kg", 42.5e6),
 }
 
 

@@ -33,6 +33,8 @@
   {.name = n, .unit = u, .doc = d, .kind = EXH_PNUM, .required = req, .def = def_,       \
    .lo = lo_, .hi = hi_}
 #define TAB(n, u, d) {.name = n, .unit = u, .doc = d, .kind = EXH_PTABLE, .lo = -INF, .hi = INF}
+#define REQTAB(n, u, d)                                                                    \
+  {.name = n, .unit = u, .doc = d, .kind = EXH_PTABLE, .required = 1, .lo = -INF, .hi = INF}
 #define PORT(n, d) {.name = n, .unit = "node", .doc = d, .kind = EXH_PPORT, .required = 1}
 #define OPTPORT(n, d) {.name = n, .unit = "node", .doc = d, .kind = EXH_PPORT}
 #define SENSE(n, d) {.name = n, .unit = "node", .doc = d, .kind = EXH_PSENSE}
@@ -188,6 +190,29 @@ static inline double edge_area(const exh_elem* e, int kmax, int kh0, int ktab, d
   *dads = d;
   return a + leak;
 }
+/* ---- engine shafts (engine.c) ------------------------------------------------------------ */
+/* An element with EXH_ROLE_ENGINE keeps its shaft speed (rad/s) in y[y0] and 1/J (its
+ * rotating inertia, kg*m^2) in aux[0]; it writes its shaft's rate first (it precedes its
+ * loads in the netlist, which their setup checks), and each load subtracts its torque T
+ * (N*m), with dT/dy[col[i]] = dT[i] (col -1: none): J dw/dt = T_engine - sum T. */
+static inline void shaft_load(exh_ctx* c, const exh_elem* eng, double T, int n,
+                              const int* col, const double* dT) {
+  int iw = eng->y0;
+  c->f[iw] -= T * eng->aux[0];
+  for (int i = 0; i < n; i++) exh_jac(c, iw, col[i], -dT[i] * eng->aux[0]);
+}
+/* the engine that element e's reference parameter k names, or NULL (setup checks order) */
+static inline const exh_elem* shaft_engine(const exh_ctx* c, const exh_elem* e, int k) {
+  return e->node[k] >= 0 ? &c->m->elem[e->node[k]] : NULL;
+}
+/* setup: an engine reference must name an element declared before e */
+static inline int shaft_check(exh_build* b, exh_elem* e, int k, char* err, int n) {
+  if (e->node[k] >= 0 && e->node[k] >= (int)(e - b->m->elem))
+    return exh_elem_error(e, e->type->params[k].name, err, n, "engine '%s' must come before "
+                          "this element in the netlist", b->m->elem[e->node[k]].name);
+  return 0;
+}
+
 /* the one input of a spool-driven type */
 #define EXH_CMD_INPUTS(X) \
   X(IN_CMD, SIG("cmd", "-", "spool command, -1..1 of full stroke (clamped; NaN -> 0)", EXH_IN_CMD))

@@ -4,8 +4,31 @@
 
 #define PUMP_INPUTS(X)                                                                       \
   X(IN_SPEED, SIG("speed", "rad/s", "shaft speed (set by the host; default the parameter "   \
-                  "`speed`)", EXH_IN_SPEED))
+                  "`speed`; not used with `engine`)", EXH_IN_SPEED))
+/* the engine coupling of both pumps */
+#define PUMP_ENGINE_PARAMS(X, P)                                                             \
+  X(P##_ETAHM, NUM("etahm", "-", "hydro-mechanical efficiency: the shaft torque is "         \
+                   "(p_out - p_in) D/(2 pi etahm) (loads the engine only)", 0, 1, 0.3, 1))   \
+  X(P##_ENGINE, REF("engine", "engine", "engine that drives the shaft: the pump runs at its " \
+                    "speed state and loads it with its torque (none: the input `speed`)",    \
+                    EXH_ROLE_ENGINE))
 EXH_INPUTS(PUMP, PUMP_INPUTS);
+
+/* the shaft speed (the engine's state, or the input), its state column (-1: the input) */
+static inline double pump_speed(const exh_elem* e, const exh_ctx* c, const exh_elem* eng,
+                                int* iw) {
+  *iw = eng ? eng->y0 : -1;
+  return eng ? c->y[eng->y0] : c->u[e->u0 + IN_SPEED];
+}
+/* the engine's load: T = dp D/(2 pi etahm), by p_out, p_in and the displacement state */
+static inline void pump_load(exh_ctx* c, const exh_elem* eng, int a, int b, double D, int col_d,
+                             double etahm) {
+  if (!eng) return;
+  double k = 1.0 / (2 * EXH_PI * etahm), dp = c->pn[b] - c->pn[a];
+  int col[3] = {exh_py(c, b), exh_py(c, a), col_d};
+  double dT[3] = {D * k, -D * k, dp * k};
+  shaft_load(c, eng, dp * D * k, 3, col, dT);
+}
 
 /* ideal flow qi from in to out plus leakage back; accumulators W (0), E (1) */
 static void pump_flows(const exh_elem* e, exh_ctx* c, int a, int b, double qi, int col_d,
@@ -31,7 +54,8 @@ static void pump_flows(const exh_elem* e, exh_ctx* c, int a, int b, double qi, i
                   "rad/s)", 1, 0, 0, 2e3))                                                   \
   X(PU_ETAV, NUM("etav", "-", "volumetric efficiency at prated and speed", 0, 0.95, 0.3, 1)) \
   X(PU_PRATED, NUM("prated", "Pa", "pressure of the rated volumetric efficiency", 0, 16e6,   \
-                   1e5, 1e9))
+                   1e5, 1e9))                                                                \
+  PUMP_ENGINE_PARAMS(X, PU)
 EXH_PARAMS(PU, PUMP_PARAMS);
 /* the signals of both pumps start alike */
 #define PUMP_SIGNALS(X)                                                                      \
@@ -48,6 +72,7 @@ static int pump_setup(exh_build* b, exh_elem* e, char* err, int n) {
    * Qleak(prated) = (1 - etav) D speed/(2 pi)  ->  kleak = that / prated */
   e->aux[0] = (1.0 - e->par[PU_ETAV]) * e->par[PU_D] * e->par[PU_SPEED] / (2 * EXH_PI) /
               e->par[PU_PRATED];
+  if (shaft_check(b, e, PU_ENGINE, err, n) != 0) return -1;
   exh_claim(b, e, 0, 2);
   return 0;
 }
@@ -56,9 +81,12 @@ static void pump_init(const exh_model* m, const exh_elem* e, double* u, double* 
 }
 static void pump_eval(const exh_elem* e, exh_ctx* c) {
   int a = e->node[PU_IN], b = e->node[PU_OUT];
-  double w = c->u[e->u0 + IN_SPEED];
+  const exh_elem* eng = shaft_engine(c, e, PU_ENGINE);
+  int iw;
+  double w = pump_speed(e, c, eng, &iw);
   double qi = e->par[PU_D] * w / (2 * EXH_PI), q;
-  pump_flows(e, c, a, b, qi, -1, 0.0, e->aux[0], &q);
+  pump_flows(e, c, a, b, qi, iw, e->par[PU_D] / (2 * EXH_PI), e->aux[0], &q);
+  pump_load(c, eng, a, b, e->par[PU_D], -1, e->par[PU_ETAHM]);
   if (c->sig) {
     double* s = c->sig + e->s0;
     double dp = c->pn[b] - c->pn[a];
@@ -73,7 +101,8 @@ const exh_type exh_type_pump = {
     "less the leakage `kleak (p_out - p_in)`, `kleak = (1 - etav) D speed/(2 pi)/prated`, so "
     "that the volumetric efficiency is etav at the rated point; the leakage returns to the "
     "inlet, which on an open-circuit pump is the tank, where its case drain goes too. Input `speed` (rad/s) may "
-    "vary.",
+    "vary; with `engine=E` the shaft turns at the engine's speed instead and loads it with "
+    "the torque `(p_out - p_in) D/(2 pi etahm)` (see `engine`).",
     .roles = EXH_ROLE_PUMP,
     EXH_TYPE_PARAMS(PU), EXH_TYPE_SIGNALS(PU), EXH_TYPE_INPUTS(PUMP),
     .setup = pump_setup,
@@ -105,7 +134,8 @@ const exh_type exh_type_pump = {
   X(VP_NFC, SENSE("nfc", "negative-flow-control pilot node (upstream of the negacon "        \
                   "orifice)"))                                                               \
   X(VP_NFCTAB, TAB("nfc_table", "Pa:-", "displacement fraction of Dmax against the negacon " \
-                   "pilot pressure"))
+                   "pilot pressure"))                                                        \
+  PUMP_ENGINE_PARAMS(X, VP)
 EXH_PARAMS(VP, VARPUMP_PARAMS);
 #define VARPUMP_SIGNALS(X)                                                                   \
   X(VP_S_P, SIG("p", "Pa", "delivery pressure", EXH_SIG_PRESSURE))                           \
@@ -137,6 +167,7 @@ static int varpump_setup(exh_build* b, exh_elem* e, char* err, int n) {
       return exh_elem_error(e, "nfc_table", err, n, "fractions must lie in [0, 1]");
   e->aux[0] = (1.0 - e->par[VP_ETAV]) * e->par[VP_DMAX] * e->par[VP_SPEED] / (2 * EXH_PI) /
               e->par[VP_PRATED];
+  if (shaft_check(b, e, VP_ENGINE, err, n) != 0) return -1;
   exh_claim(b, e, 1, 2);
   return 0;
 }
@@ -147,10 +178,10 @@ static void varpump_init(const exh_model* m, const exh_elem* e, double* u, doubl
 }
 /* the displacement state: a millionth of Dmax */
 static double varpump_ytol(const exh_elem* e, int k) { return 1e-6 * e->par[VP_DMAX]; }
-/* regulator command and its derivatives by p_out, p_cross, p_nfc */
+/* regulator command and its derivatives by p_out, p_cross, p_nfc, w */
 static double varpump_cmd(const exh_elem* e, const exh_ctx* c, double w, double* dd) {
   double dmax = e->par[VP_DMAX], d = dmax;
-  dd[0] = dd[1] = dd[2] = 0;
+  dd[0] = dd[1] = dd[2] = dd[3] = 0;
   double po = c->pn[e->node[VP_OUT]];
   if (e->node[VP_NFC] >= 0) {
     double s;
@@ -169,6 +200,7 @@ static double varpump_cmd(const exh_elem* e, const exh_ctx* c, double w, double*
         dd[0] = cr >= 0 ? 0.5 * dpm : dpm;
         dd[1] = cr >= 0 ? 0.5 * dpm : 0;
         dd[2] = 0;
+        dd[3] = -dp / w;
       }
     }
   }
@@ -179,21 +211,23 @@ static double varpump_cmd(const exh_elem* e, const exh_ctx* c, double w, double*
     if (dc < d) {
       d = dc;
       dd[0] = -(dmax - e->par[VP_DMIN]) * s / e->par[VP_PCUTR];
-      dd[1] = dd[2] = 0;
+      dd[1] = dd[2] = dd[3] = 0;
     }
   }
   if (d < e->par[VP_DMIN]) {
     d = e->par[VP_DMIN];
-    dd[0] = dd[1] = dd[2] = 0;
+    dd[0] = dd[1] = dd[2] = dd[3] = 0;
   }
   return d;
 }
 static void varpump_eval(const exh_elem* e, exh_ctx* c) {
   int a = e->node[VP_IN], b = e->node[VP_OUT];
-  double w = c->u[e->u0 + IN_SPEED];
+  const exh_elem* eng = shaft_engine(c, e, VP_ENGINE);
+  int iw;
+  double w = pump_speed(e, c, eng, &iw);
   int iD = e->y0;
   double D = c->y[iD];
-  double dd[3];
+  double dd[4];
   double dcmd = varpump_cmd(e, c, w, dd);
   double tau = e->par[VP_TAU];
   c->f[iD] = (dcmd - D) / tau;
@@ -201,8 +235,11 @@ static void varpump_eval(const exh_elem* e, exh_ctx* c) {
   exh_jac(c, iD, exh_py(c, b), dd[0] / tau);
   if (e->node[VP_CROSS] >= 0) exh_jac(c, iD, exh_py(c, e->node[VP_CROSS]), dd[1] / tau);
   if (e->node[VP_NFC] >= 0) exh_jac(c, iD, exh_py(c, e->node[VP_NFC]), dd[2] / tau);
+  exh_jac(c, iD, iw, dd[3] / tau);
   double qi = D * w / (2 * EXH_PI), q;
   pump_flows(e, c, a, b, qi, iD, w / (2 * EXH_PI), e->aux[0], &q);
+  exh_jflow(c, a, b, iw, D / (2 * EXH_PI));
+  pump_load(c, eng, a, b, D, iD, e->par[VP_ETAHM]);
   if (c->sig) {
     double* s = c->sig + e->s0;
     double dp = c->pn[b] - c->pn[a];
@@ -220,7 +257,9 @@ const exh_type exh_type_varpump = {
     "p_m the delivery pressure, or with `cross` the mean of both pumps' (cross-sensing: "
     "`(p1 + p2)/2 Qi = power` on the limit, so two pumps share 2*power); pressure cut-off "
     "falling linearly from Dmax at pcut to Dmin at pcut + pcutrange. Flow and leakage as "
-    "`pump` (kleak from etav at Dmax).",
+    "`pump` (kleak from etav at Dmax); `engine` and `etahm` as `pump`: with an engine, w is "
+    "its speed, so the power limit holds the pumps' hydraulic power under the engine's and "
+    "the engine lugs down its torque curve when the pumps ask for more torque than it has.",
     .roles = EXH_ROLE_PUMP,
     EXH_TYPE_PARAMS(VP), EXH_TYPE_SIGNALS(VP), EXH_TYPE_INPUTS(PUMP),
     .setup = varpump_setup,

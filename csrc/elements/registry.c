@@ -7,7 +7,8 @@
 #define EXH_TYPES(X)                                                                         \
   X(header) X(fluid) X(solver) X(tank) X(node) X(orifice) X(varorifice) X(section)           \
   X(valve43) X(check) X(relief) X(overload) X(holding) X(reducing) X(counterbalance)         \
-  X(regen) X(pump) X(varpump) X(flowsource) X(accumulator) X(line) X(cylinder) X(motor)
+  X(regen) X(pump) X(varpump) X(flowsource) X(accumulator) X(line) X(cylinder) X(motor)      \
+  X(engine)
 #ifndef EXH_EXTRA_TYPES
 #define EXH_EXTRA_TYPES(X)
 #endif
@@ -24,5 +25,6 @@ const int exh_ntypes = COUNT(exh_types);
 const char* exh_role_noun(int roles) {
   if (roles & EXH_ROLE_SPOOL) return "valve section";
   if (roles & EXH_ROLE_ACTUATOR) return "cylinder or motor";
+  if (roles & EXH_ROLE_ENGINE) return "diesel engine";
   return "element of the required kind";
 }
