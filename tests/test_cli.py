@@ -101,3 +101,26 @@ def test_console_script_runs():
                        check=False, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert "real-time factor" in r.stdout
+
+
+def test_circuit_reports_the_engine(capsys, tmp_path):
+    """A netlist with an engine: the report gives its speed, fuel and specific consumption,
+    the API's numbers for the same run (deterministic: same steps, same values)."""
+    import math
+
+    import excahyd
+    net = tmp_path / "engine.net"
+    net.write_text("excahyd 1\ntank T\nnode P V=1e-3\n"
+                   "engine E1 torque_table=[100:700, 209.44:550, 250:400] speed=209.44\n"
+                   "pump P1 in=T out=P D=200e-6 speed=209.44 engine=E1\n"
+                   "orifice O1 in=P out=T area=1e-4\n")
+    assert main(["circuit", str(net), "--duration", "0.5", "--dt", "1e-3"]) == 0
+    out = capsys.readouterr().out
+    c = excahyd.Circuit(net.read_text())
+    c.step(1e-3, 500)
+    s = c.signals()
+    w = s["E1.speed"]
+    assert f"engine E1: speed at the end {w:.1f} rad/s ({w * 60 / (2 * math.pi):.0f} rpm)" in out
+    lh = s["E1.Vfuel"] * 1e3 * 3600 / 0.5
+    assert f"fuel {s['E1.fuel'] * 1e3:.2f} g = {s['E1.Vfuel'] * 1e3:.4f} L (mean {lh:.2f} L/h)" in out
+    assert f"{s['E1.fuel'] * 1e3 / (s['E1.W'] / 3.6e6):.0f} g/kWh" in out

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .circuit import Circuit, NetlistError
+from .circuit import Circuit, NetlistError, Role
 from .models import circuit_names, circuit_path, model_names
 from .scenario import did_you_mean
 
@@ -65,6 +65,21 @@ def build_circuit(name: str, overrides: list[str]) -> Circuit:
         raise UsageError(str(e)) from None
     edits = [(*_keyvalue(ov, "--set"), f"--set '{ov}'") for ov in overrides]
     return override_parameters(Circuit.from_file(path), edits)
+
+
+def _engine_lines(e: str, s: dict[str, float], speed: np.ndarray,
+                  duration: float) -> list[str]:
+    """An engine's report: its speed (at the end, lowest), the fuel it burned (kg, L, mean
+    L/h) and the work it gave the pumps with the specific consumption (g/kWh) of the run."""
+    rpm = 60 / (2 * math.pi)
+    work = s[e + ".W"]
+    bsfc = f", {s[e + '.fuel'] * 1e3 / (work / 3.6e6):.0f} g/kWh" if work > 0 else ""
+    head = (f"\nengine {e}: speed at the end {s[e + '.speed']:.1f} rad/s "
+            f"({s[e + '.speed'] * rpm:.0f} rpm), lowest {speed.min():.1f} rad/s")
+    fuel = (f"  fuel {s[e + '.fuel'] * 1e3:.2f} g = {s[e + '.Vfuel'] * 1e3:.4f} L "
+            f"(mean {s[e + '.Vfuel'] * 1e3 * 3600 / duration:.2f} L/h), "
+            f"work {work / 1e3:.3f} kJ{bsfc}")
+    return [head, fuel]
 
 
 def cmd_circuit(args: argparse.Namespace) -> int:
@@ -107,6 +122,9 @@ def cmd_circuit(args: argparse.Namespace) -> int:
         print(f"  {nd:14s} {s[nd + '.p'] / 1e6:10.4f}   peak {peak / 1e6:10.4f}")
     print()
     print("\n".join(format_balance(energy_balance(s, c))))
+    for e in c.elements_with(Role.ENGINE):
+        print("\n".join(_engine_lines(e, s, rows[:, c.signal_names.index(e + ".speed")],
+                                       args.duration)))
     if args.csv:
         print(f"\nwrote {args.csv} ({n + 1} rows, {len(c.signal_names)} signals)")
     return 0
