@@ -258,8 +258,8 @@ const exh_type exh_type_varpump = {
     "`(p1 + p2)/2 Qi = power` on the limit, so two pumps share 2*power); pressure cut-off "
     "falling linearly from Dmax at pcut to Dmin at pcut + pcutrange. Flow and leakage as "
     "`pump` (kleak from etav at Dmax); `engine` and `etahm` as `pump`: with an engine, w is "
-    "its speed, so the power limit holds the pumps' hydraulic power under the engine's and "
-    "the engine lugs down its torque curve when the pumps ask for more torque than it has.",
+    "its speed, so a power limit below the engine's power keeps the engine on its governor, "
+    "while pumps that ask for more torque than the engine has lug it down its torque curve.",
     .roles = EXH_ROLE_PUMP,
     EXH_TYPE_PARAMS(VP), EXH_TYPE_SIGNALS(VP), EXH_TYPE_INPUTS(PUMP),
     .setup = varpump_setup,
