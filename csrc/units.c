@@ -114,6 +114,9 @@ static const exh_unit units[] = {
     DEC("m^3/(s*Pa)", "m^3/(s*Pa)", 0, "1"),
     DEC("K", "K", 0, "1"),
     DEC("K^-1", "K^-1", 0, "1"),
+    DEC("kg*m^2", "kg*m^2", 0, "1"),
+    DEC("J/kg", "J/kg", 0, "1"),
+    DEC("MJ/kg", "J/kg", 6, "1e6"),
 };
 #define NUNIT ((int)(sizeof units / sizeof units[0]))
 
@@ -134,6 +137,7 @@ static const struct {
     {"N/Pa", "a force per pressure"}, {"N*m/rad", "a torsional stiffness"},
     {"N*m*s/rad", "a torsional damping"}, {"m^3/(s*Pa)", "a leakage coefficient"},
     {"K", "a temperature"},         {"K^-1", "a thermal expansion coefficient"},
+    {"kg*m^2", "a moment of inertia"}, {"J/kg", "a heating value"},
     {"-", "dimensionless"},
 };
 
