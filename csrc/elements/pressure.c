@@ -54,28 +54,42 @@ static int reducing_setup(exh_build* b, exh_elem* e, char* err, int n) {
   exh_claim(b, e, 0, 1);
   return 0;
 }
-static void reducing_eval(const exh_elem* e, exh_ctx* c) {
-  int nP = e->node[PR_P], nA = e->node[PR_A], nT = e->node[PR_T];
+/* The reducing/relieving law of one outlet A (shared by reducing and joystick): P -> A
+ * open below the setting pset and closing over pset - prange .. pset, A -> T (nT >= 0)
+ * opening above pset + band over prange_T; ipr, iprt their reciprocals, amt the A -> T area
+ * fully open. Adds both paths' flows and Jacobian; the flows P -> A and A -> T in *q, *qt, the
+ * P -> A area in *ap; returns the power dissipated. */
+static double reducing_paths(exh_ctx* c, int nP, int nA, int nT, double pset, double ipr,
+                             double amax, double band, double iprt, double amt, double leak,
+                             double cd, double w, double* q, double* qt, double* ap) {
   int yA = exh_py(c, nA), yT = nT >= 0 ? exh_py(c, nT) : -1;
-  double cd = e->par[PR_CD], leak = e->par[PR_LEAK], w = e->par[PR_SMOOTH];
   double pc = c->pn[nA] - (nT >= 0 ? c->pn[nT] : 0.0), dadp;
   /* P -> A: open_area used the other way, fully open below pset - prange, shut at pset */
-  double A = open_area(e->par[PR_PSET] - pc, 0.0, e->aux[0], e->par[PR_AMAX], leak, w, &dadp);
+  double A = open_area(pset - pc, 0.0, ipr, amax, leak, w, &dadp);
   int k[3] = {yA, yT, -1};
   double dA[3] = {-dadp, dadp, 0};
-  double q = path(c, nP, nA, cd, A, k, dA);
-  double loss = (c->pn[nP] - c->pn[nA]) * q, qt = 0.0;
+  *q = path(c, nP, nA, cd, A, k, dA);
+  *ap = A;
+  double loss = (c->pn[nP] - c->pn[nA]) * *q;
+  *qt = 0.0;
   if (nT >= 0) { /* A -> T opens above pset + band */
-    double At = open_area(pc, e->par[PR_PSET] + e->par[PR_BAND], e->aux[1], e->aux[2], leak, w,
-                          &dadp);
+    double At = open_area(pc, pset + band, iprt, amt, leak, w, &dadp);
     double dAt[3] = {dadp, -dadp, 0};
-    qt = path(c, nA, nT, cd, At, k, dAt);
-    loss += pc * qt;
+    *qt = path(c, nA, nT, cd, At, k, dAt);
+    loss += pc * *qt;
   }
+  return loss;
+}
+static void reducing_eval(const exh_elem* e, exh_ctx* c) {
+  int nA = e->node[PR_A], nT = e->node[PR_T];
+  double leak = e->par[PR_LEAK], q, qt, A;
+  double loss = reducing_paths(c, e->node[PR_P], nA, nT, e->par[PR_PSET], e->aux[0],
+                               e->par[PR_AMAX], e->par[PR_BAND], e->aux[1], e->aux[2], leak,
+                               e->par[PR_CD], e->par[PR_SMOOTH], &q, &qt, &A);
   acc(c, e, 0, loss);
   if (c->sig) {
     double* s = c->sig + e->s0;
-    s[PR_S_Q] = q; s[PR_S_QT] = qt; s[PR_S_PC] = pc;
+    s[PR_S_Q] = q; s[PR_S_QT] = qt; s[PR_S_PC] = c->pn[nA] - (nT >= 0 ? c->pn[nT] : 0.0);
     s[PR_S_OPEN] = (A - leak) / e->par[PR_AMAX]; s[PR_S_E] = accv(c, e, 0);
   }
 }
@@ -257,4 +271,129 @@ const exh_type exh_type_regen = {
     EXH_TYPE_PARAMS(RG), EXH_TYPE_SIGNALS(RG),
     .setup = regen_setup,
     .eval = regen_eval,
+};
+
+/* ======================================================================== */
+/* joystick: pilot control unit (two 3-way reducing valves worked by a lever) */
+#define JOYSTICK_PARAMS(X)                                                                   \
+  X(JS_P, PORT("P", "pilot supply (the pilot pump's line)"))                                 \
+  X(JS_T, PORT("T", "tank line (drains both outlets and the spring chambers)"))              \
+  X(JS_A, PORT("a", "outlet a, set by cmd > 0 (pilot line to a spool's a end)"))             \
+  X(JS_B, PORT("b", "outlet b, set by cmd < 0"))                                             \
+  X(JS_DEAD, NUM("dead", "-", "dead band: lever travel (fraction of full, either way) "      \
+                 "before an outlet is set (typical of the class [E])", 0, 0.1, 0, 0.9))      \
+  X(JS_PSTART, NUM("pstart", "Pa", "secondary pressure p_out - p_T just beyond the dead "    \
+                   "band (typical of the class: 0.5-0.7 MPa [E])", 0, 0.6e6, 0, 1e8))        \
+  X(JS_PMAX, NUM("pmax", "Pa", "secondary pressure at full lever (typical of the class: "    \
+                 "2.5 MPa at 3.9-4 MPa supply [E])", 0, 2.5e6, 0, 1e8))                      \
+  X(JS_TAB, TAB("table", "-:Pa", "secondary pressure against abs(cmd) beyond the dead band; " \
+                "replaces pstart/pmax"))                                                     \
+  X(JS_PRANGE, NUM("prange", "Pa", "controlled-pressure range over which P -> out closes "   \
+                   "(default an estimate)", 0, 0.2e6, 1e2, 1e8))                             \
+  X(JS_BAND, NUM("band", "Pa", "dead band above the setting before out -> T opens (default " \
+                 "an estimate)", 0, 0.05e6, 0, 1e8))                                         \
+  X(JS_PRANGE_T, NUM("prange_T", "Pa", "pressure rise from setting + band to out -> T fully " \
+                     "open (default an estimate)", 0, 0.2e6, 1e2, 1e8))                      \
+  X(JS_AMAX, NUM("amax", "m^2", "P -> out area fully open (default an estimate: 5 L/min at " \
+                 "2 MPa drop)", 0, 2e-6, 1e-9, 1e-3))                                        \
+  X(JS_AMAX_T, NUM("amax_T", "m^2", "out -> T area fully open; 0 (default): amax", 0, 0, 0,  \
+                   1e-3))                                                                    \
+  X(JS_LEAK, NUM("leak", "m^2", "leakage area of each path when closed", 0, 0, 0, 1e-4))     \
+  X(JS_CD, NUM("Cd", "-", "discharge coefficient", 0, 0.62, 0.05, 1))                        \
+  X(JS_SMOOTH, NUM("smooth", "-", "width of the smoothed corners, fraction of each range "   \
+                   "(default as relief)", 0, 0.05, 0, 0.45))                                 \
+  X(JS_DRIVE, REF("drive", "actuator", "actuator element whose MuJoCo ctrl is this lever",   \
+                  EXH_ROLE_ACTUATOR))
+EXH_PARAMS(JS, JOYSTICK_PARAMS);
+#define JOYSTICK_SIGNALS(X)                                                                  \
+  X(JS_S_PA, SIG("pa", "Pa", "secondary pressure p_a - p_T", EXH_SIG_PRESSURE))              \
+  X(JS_S_PB, SIG("pb", "Pa", "secondary pressure p_b - p_T", EXH_SIG_PRESSURE))              \
+  X(JS_S_SETA, SIG("seta", "Pa", "setting of outlet a (vented: -(band + prange_T))",         \
+                   EXH_SIG_PRESSURE))                                                        \
+  X(JS_S_SETB, SIG("setb", "Pa", "setting of outlet b", EXH_SIG_PRESSURE))                   \
+  X(JS_S_QA, SIG("Qa", "m^3/s", "flow out of outlet a (P -> a less a -> T)", EXH_SIG_FLOW))  \
+  X(JS_S_QB, SIG("Qb", "m^3/s", "flow out of outlet b", EXH_SIG_FLOW))                       \
+  X(JS_S_QP, SIG("QP", "m^3/s", "supply flow in at P", EXH_SIG_FLOW))                        \
+  X(JS_S_E, SIG("E", "J", "energy dissipated in all paths", EXH_SIG_LOSS))
+EXH_SIGNALS(JS, JOYSTICK_SIGNALS);
+EXH_INPUTS(JSIN, EXH_CMD_INPUTS);
+static int joystick_setup(exh_build* b, exh_elem* e, char* err, int n) {
+  static const int ports[4] = {JS_P, JS_T, JS_A, JS_B};
+  for (int i = 0; i < 4; i++)
+    for (int j = i + 1; j < 4; j++)
+      if (distinct_ports(e, JS_par, ports[i], ports[j], err, n)) return -1;
+  const exh_table* t = &e->tab[JS_TAB];
+  if (t->n > 0) {
+    if (e->given[JS_PSTART] || e->given[JS_PMAX])
+      return exh_elem_error(e, "table", err, n, "give pstart/pmax or table, not both");
+    for (int i = 0; i < t->n; i++)
+      if (!(t->y[i] >= 0 && t->y[i] <= 1e8))
+        return exh_elem_error(e, "table", err, n, "pressure %g Pa outside [0, 1e8]", t->y[i]);
+  } else if (!(e->par[JS_PMAX] >= e->par[JS_PSTART])) {
+    return exh_elem_error(e, "pmax", err, n, "%g Pa is below pstart %g Pa", e->par[JS_PMAX],
+                          e->par[JS_PSTART]);
+  }
+  /* aux[0] 1/prange, aux[1] 1/prange_T, aux[2] out -> T area fully open, aux[3] 1/(1 - dead),
+   * aux[4] the setting of a vented outlet */
+  e->aux[0] = 1.0 / e->par[JS_PRANGE];
+  e->aux[1] = 1.0 / e->par[JS_PRANGE_T];
+  e->aux[2] = e->par[JS_AMAX_T] > 0 ? e->par[JS_AMAX_T] : e->par[JS_AMAX];
+  e->aux[3] = 1.0 / (1.0 - e->par[JS_DEAD]);
+  e->aux[4] = -(e->par[JS_BAND] + e->par[JS_PRANGE_T]);
+  exh_claim(b, e, 0, 1);
+  return 0;
+}
+/* the setting for lever travel m = abs(cmd) */
+static double joystick_set(const exh_elem* e, double m) {
+  if (!(m > e->par[JS_DEAD])) return e->aux[4];
+  double d, r = (m - e->par[JS_DEAD]) * e->aux[3];
+  if (e->tab[JS_TAB].n > 0) return exh_table_eval(&e->tab[JS_TAB], r, &d);
+  return e->par[JS_PSTART] + (e->par[JS_PMAX] - e->par[JS_PSTART]) * (r < 1.0 ? r : 1.0);
+}
+static void joystick_eval(const exh_elem* e, exh_ctx* c) {
+  int nP = e->node[JS_P], nT = e->node[JS_T], na = e->node[JS_A], nb = e->node[JS_B];
+  double u = c->u[e->u0];
+  double seta = u > 0 ? joystick_set(e, u) : e->aux[4];
+  double setb = u < 0 ? joystick_set(e, -u) : e->aux[4];
+  double ipr = e->aux[0], amax = e->par[JS_AMAX], band = e->par[JS_BAND], iprt = e->aux[1];
+  double amt = e->aux[2], leak = e->par[JS_LEAK], cd = e->par[JS_CD], w = e->par[JS_SMOOTH];
+  double qa, qta, qb, qtb, A;
+  double loss = reducing_paths(c, nP, na, nT, seta, ipr, amax, band, iprt, amt, leak, cd, w,
+                               &qa, &qta, &A);
+  loss += reducing_paths(c, nP, nb, nT, setb, ipr, amax, band, iprt, amt, leak, cd, w, &qb,
+                         &qtb, &A);
+  acc(c, e, 0, loss);
+  if (c->sig) {
+    double* s = c->sig + e->s0;
+    s[JS_S_PA] = c->pn[na] - c->pn[nT]; s[JS_S_PB] = c->pn[nb] - c->pn[nT];
+    s[JS_S_SETA] = seta; s[JS_S_SETB] = setb; s[JS_S_QA] = qa - qta; s[JS_S_QB] = qb - qtb;
+    s[JS_S_QP] = qa + qb; s[JS_S_E] = accv(c, e, 0);
+  }
+}
+static void joystick_init(const exh_model* m, const exh_elem* e, double* u, double* y,
+                          double* ds) {
+  u[e->u0] = 0.0;
+}
+const exh_type exh_type_joystick = {
+    .name = "joystick",
+    .doc = "Pilot control unit (hydraulic joystick): two 3-way pressure-reducing valves worked "
+    "by one lever, the input `cmd` (-1..1; `drive=` names the actuator whose MuJoCo ctrl is "
+    "the lever). Supply `P` from the pilot pump, tank `T`, outlets `a` (set by cmd > 0) and "
+    "`b` (cmd < 0) to the pilot ends of a spool (`section` with `pilot_a`/`pilot_b`). Beyond "
+    "the dead band the active outlet's setting follows the lever, `pset = pstart + (pmax - "
+    "pstart) r`, `r = (abs(cmd) - dead)/(1 - dead)`, or `table` against r; the other outlet, "
+    "and both inside the dead band (abs(cmd) <= dead), are vented: setting `-(band + "
+    "prange_T)`, so out -> T is fully open for p_out >= p_T and P -> out shut. Each outlet "
+    "follows `reducing`'s 3-way law with that setting: `A_P,out = amax sramp((pset - "
+    "pc)/prange) + leak`, `A_out,T = amax_T sramp((pc - pset - band)/prange_T) + leak`, pc = "
+    "p_out - p_T, orifice law; loss the sum of dp Q over the four paths. The outlet settles "
+    "at its setting into a closed pilot chamber, a little below it where P -> out passes a "
+    "load's flow. Typical values of the class (pilot control units of 20 t excavators, "
+    "Rexroth and Kawasaki types) [E]: pilot supply 3.9-4 MPa, outlet 0.6 MPa at the end of "
+    "the dead band to 2.5 MPa at full lever.",
+    .roles = EXH_ROLE_SPOOL,
+    EXH_TYPE_PARAMS(JS), EXH_TYPE_SIGNALS(JS), EXH_TYPE_INPUTS(JSIN),
+    .setup = joystick_setup,
+    .init = joystick_init,
+    .eval = joystick_eval,
 };

@@ -7,7 +7,8 @@
 #define EXH_TYPES(X)                                                                         \
   X(header) X(fluid) X(solver) X(tank) X(node) X(orifice) X(varorifice) X(section)           \
   X(valve43) X(check) X(relief) X(overload) X(holding) X(reducing) X(counterbalance)         \
-  X(regen) X(pump) X(varpump) X(flowsource) X(accumulator) X(line) X(cylinder) X(motor)
+  X(regen) X(pump) X(varpump) X(flowsource) X(accumulator) X(line) X(cylinder) X(motor)      \
+  X(joystick)
 #ifndef EXH_EXTRA_TYPES
 #define EXH_EXTRA_TYPES(X)
 #endif

@@ -1,0 +1,150 @@
+"""Physics tests of the pilot circuit: the joystick (pilot control unit,
+csrc/elements/pressure.c), the hydraulically piloted section (csrc/elements/directional.c) and
+the holding valve released by a pilot line (csrc/elements/valves.c).
+
+Every expected number is derived by hand from the element's documented equations (its doc
+string in docs/netlist.md); the derivation sits next to each assertion. Units SI. Steady states
+are reached by stepping for many time constants; tolerances as stated at each assertion.
+"""
+
+from __future__ import annotations
+
+import excahyd
+import pytest
+from excahyd.energy import energy_balance
+from helpers import algebraic, bisect, circuit, sramp_linear, transition_pressure, turbulent_q
+
+ROUND = 1e-12  # relative tolerance of closed-form comparisons: round-off only
+
+# ============================================================================================
+# 1. Joystick
+# ============================================================================================
+PSUP = 4e6  # Pa, pilot supply (a tank)
+DEAD, PSTART, PMAX = 0.1, 0.6e6, 2.5e6  # -, Pa, Pa: the defaults
+JPRANGE, JBAND, JPRANGE_T, JAMAX, W = 0.2e6, 0.05e6, 0.2e6, 2e-6, 0.05  # the defaults
+VENTED = -(JBAND + JPRANGE_T)  # Pa, setting of a vented outlet
+
+
+def setting(cmd: float) -> float:
+    """Documented characteristic: pstart + (pmax - pstart) (|cmd| - dead)/(1 - dead) beyond the
+    dead band, vented inside it, Pa."""
+    m = abs(cmd)
+    return VENTED if m <= DEAD else PSTART + (PMAX - PSTART) * (m - DEAD) / (1 - DEAD)
+
+
+def joystick_rig(cmd: float, *extra: str) -> excahyd.Circuit:
+    c = circuit("fluid alpha=0", "tank T", f"tank S p={PSUP!r}", "node a V=1e-5",
+                "node b V=1e-5", "joystick J P=S T=T a=a b=b", *extra)
+    c.set("J.cmd", cmd)
+    return c
+
+
+@pytest.mark.parametrize("cmd", [0.0, 0.05, 0.1, 0.2, 0.55, 1.0, -0.3, -1.0])
+def test_joystick_closed_chamber_reaches_the_setting(cmd: float) -> None:
+    """Outlets into closed 10 cm^3 chambers: the active outlet fills to its setting, the other
+    stays vented at 0.
+
+    Hand (the characteristic): cmd 0.55 -> r = 0.45/0.9 = 0.5, 0.6 + 1.9*0.5 = 1.55 MPa; 0.2
+    -> 0.811 MPa; 1.0 -> 2.5 MPa; inside the dead band (0, 0.05, 0.1) both vented.
+    The chamber fills through P -> out until that path closes at the setting, from below; A ->
+    T stays shut below setting + band, so p never exceeds the setting. The approach is slow at
+    the end: the area closes quadratically in the smoothed corner (A = amax u^2/(2 w (1 - w)),
+    u = (setting - p)/prange) and the flow through so small an area is laminar (Q ~ A^2 dp),
+    so the remainder decays algebraically, not exponentially; after 0.1 s it is below 100 Pa
+    here. Tolerance: setting - 2 kPa < p <= setting (0.1 % of the 1.9 MPa range).
+    """
+    c = joystick_rig(cmd)
+    c.step(1e-3, 100)
+    sa = setting(cmd) if cmd > 0 else VENTED
+    sb = setting(cmd) if cmd < 0 else VENTED
+    assert c["J.seta"] == pytest.approx(sa, rel=ROUND)
+    assert c["J.setb"] == pytest.approx(sb, rel=ROUND)
+    for out, s in (("a", sa), ("b", sb)):
+        if s == VENTED:
+            assert c[f"{out}.p"] == 0.0  # never filled: P -> out shut, out -> T open
+        else:
+            assert s - 2e3 < c[f"{out}.p"] <= s
+    if cmd == 0.55:
+        assert c["a.p"] == pytest.approx(1.55e6, abs=2e3)
+
+
+def test_joystick_settles_on_a_load_orifice() -> None:
+    """Outlet a (cmd 0.55, setting 1.55 MPa) drains through a 0.5 mm^2 orifice: p_a settles
+    where P -> a passes the load flow.
+
+    Hand: Cd A_Pa(p) sqrt(2 (4e6 - p)/rho) = Cd 5e-7 sqrt(2 p/rho), i.e. A_Pa = 5e-7
+    sqrt(p/(4e6 - p)) = 3.89e-7 m^2 near 1.51 MPa: r = 0.1945 of amax, u = 0.1945*0.95 +
+    0.025 = 0.210, p = 1.55e6 - 0.210*0.2e6 = 1.508 MPa (bisection on the ramp's linear middle).
+    Both drops turbulent: pt(5e-7) = 85 kPa and pt(3.9e-7) = 109 kPa, far below 1.5 and 2.5 MPa. Time: C = 1e-5/1.5e9 =
+    6.7e-15 m^3/Pa, G = Q/A_Pa amax/(0.95 prange) ~ 5e-10: tau ~ 1e-5 s. Tolerance 1e-6.
+    """
+    c = joystick_rig(0.55, "orifice OL in=a out=T area=5e-7")
+    pset = setting(0.55)
+
+    def area(p: float) -> float:
+        return JAMAX * sramp_linear((pset - p) / JPRANGE, W)
+
+    p_hand = bisect(lambda p: turbulent_q(PSUP - p, area(p)) - turbulent_q(p, 5e-7),
+                    pset - (1 - W) * JPRANGE, pset - W * JPRANGE)
+    assert 1.50e6 < p_hand < 1.515e6  # the estimate above
+    assert transition_pressure(5e-7) < 0.2e6 and transition_pressure(area(p_hand)) < 0.2e6
+    c.step(1e-3, 50)
+    assert c["a.p"] == pytest.approx(p_hand, rel=1e-6)
+    assert c["J.Qa"] == pytest.approx(turbulent_q(p_hand, 5e-7), rel=1e-6)
+    assert c["J.QP"] == pytest.approx(c["OL.Q"], rel=1e-6)
+    assert c["b.p"] == 0.0
+    b = energy_balance(c.signals(), c)
+    assert b.losses["J"] > 0
+
+
+def test_joystick_vents_a_pushed_outlet_and_relieves_above_the_setting() -> None:
+    """Outlet b vented (cmd 0.55 sets a only) and pushed from a 4 MPa tank through 0.2 mm^2:
+    b -> T is fully open (vented setting -(band + prange_T) = -0.25 MPa, so the ramp is at 1
+    for p_b >= 0), and p_b settles where 2e-7 and amax_T = 2e-6 m^2 in series pass the same
+    flow: p_b = 4e6 / (1 + (2e-6/2e-7)^2) = 39.6 kPa (turbulent: Q = Cd A sqrt(2 dp/rho) on
+    both: pt(2e-6) = 21 kPa and pt(2e-7) = 0.21 MPa lie below the drops 39.6 kPa and 3.96 MPa,
+    asserted). Outlet a pushed the same way: P -> a shuts and a -> T relieves the pushed-in
+    flow inside (setting + band, setting + band + prange_T) = (1.6, 1.8) MPa, where Cd 2e-7
+    sqrt(2 (4e6 - p)/rho) = Cd A_aT(p) sqrt(2 p/rho) (bisection on the linear middle). Time: C
+    = 6.7e-15 m^3/Pa against G > 1e-10 m^3/(s Pa): tau < 1e-4 s. Tolerance 1e-6 (Newton).
+    """
+    c = joystick_rig(0.55, "tank X p=4e6", "orifice OX in=X out=b area=2e-7",
+                     "orifice OY in=X out=a area=2e-7")
+    c.step(1e-3, 50)
+    pb = 4e6 / (1 + (2e-6 / 2e-7) ** 2)
+    assert transition_pressure(2e-6) < pb and transition_pressure(2e-7) < 4e6 - pb
+    assert c["b.p"] == pytest.approx(pb, rel=1e-6)
+    pset = setting(0.55)
+
+    def area_t(p: float) -> float:
+        return JAMAX * sramp_linear((p - pset - JBAND) / JPRANGE_T, W)
+
+    p_hand = bisect(lambda p: turbulent_q(4e6 - p, 2e-7) - turbulent_q(p, area_t(p)),
+                    pset + JBAND + W * JPRANGE_T, pset + JBAND + (1 - W) * JPRANGE_T)
+    assert c["a.p"] == pytest.approx(p_hand, rel=1e-6)
+    assert c["J.Qa"] == pytest.approx(-c["OY.Q"], rel=1e-6)  # all relieved to T
+
+
+def test_joystick_table_characteristic() -> None:
+    """table r -> p replaces pstart/pmax: table 0:1e6 1:3e6 at cmd -0.55 (r = 0.5) sets b to
+    2 MPa (linear interpolation); tank outlets read the setting directly."""
+    c = algebraic("tank T", f"tank S p={PSUP!r}", "tank a", "tank b",
+                  "joystick J P=S T=T a=a b=b table=[0:1e6,1:3e6]")
+    c.set("J.cmd", -0.55)
+    c.step(1e-4, 1)
+    assert c["J.setb"] == pytest.approx(2e6, rel=ROUND)
+    assert c["J.seta"] == VENTED
+
+
+@pytest.mark.parametrize(("stmt", "message"), [
+    ("joystick J P=S T=T a=S b=b", "port 'a' is the node of port 'P'"),
+    ("joystick J P=S T=T a=a b=a", "port 'b' is the node of port 'a'"),
+    ("joystick J P=S T=T a=a b=b pstart=3e6 pmax=2e6", "parameter 'pmax'"),
+    ("joystick J P=S T=T a=a b=b pmax=2e6 table=[0:1e6,1:2e6]", "not both"),
+    ("joystick J P=S T=T a=a b=b table=[0:-1e6,1:2e6]", "parameter 'table'"),
+    ("joystick J P=S T=T a=a b=b dead=1", "dead"),
+])
+def test_joystick_rejects_bad_input(stmt: str, message: str) -> None:
+    """The engine names the element and parameter of what it refuses."""
+    with pytest.raises(excahyd.NetlistError, match=message):
+        circuit("tank T", "tank S p=4e6", "node a V=1e-5", "node b V=1e-5", stmt)
