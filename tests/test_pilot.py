@@ -9,6 +9,8 @@ are reached by stepping for many time constants; tolerances as stated at each as
 
 from __future__ import annotations
 
+import math
+
 import excahyd
 import pytest
 from excahyd.energy import energy_balance
@@ -148,3 +150,66 @@ def test_joystick_rejects_bad_input(stmt: str, message: str) -> None:
     """The engine names the element and parameter of what it refuses."""
     with pytest.raises(excahyd.NetlistError, match=message):
         circuit("tank T", "tank S p=4e6", "node a V=1e-5", "node b V=1e-5", stmt)
+
+
+# ============================================================================================
+# 2. Hydraulically piloted section / valve43
+# ============================================================================================
+STROKE, PS0, PS1 = 0.010, 0.5e6, 2.5e6  # m, Pa, Pa: the defaults
+
+
+def spool_hand(pa: float, pb: float) -> float:
+    """Documented target: stroke sgn(d) clip((|d| - pspring0)/(pspring1 - pspring0)), m."""
+    d = pa - pb
+    r = min(max((abs(d) - PS0) / (PS1 - PS0), 0.0), 1.0)
+    return STROKE * r if d >= 0 else -STROKE * r
+
+
+@pytest.mark.parametrize(("pa", "pb"), [(0.0, 0.0), (0.4e6, 0.0), (1.55e6, 0.0),
+                                        (0.0, 1.55e6), (2e6, 1e6), (3e6, 0.0), (1e6, 4e6)])
+@pytest.mark.parametrize("kind", ["section", "valve43"])
+def test_piloted_spool_follows_the_pilot_pressures(pa: float, pb: float, kind: str) -> None:
+    """Pilot ends on tanks at pa, pb; cmd = 1 is given and must be ignored.
+
+    Hand: z = stroke clip((|pa - pb| - 0.5 MPa)/2 MPa) with the sign of pa - pb: (1.55, 0)
+    MPa -> 0.525*10 mm = 5.25 mm, (0, 1.55) -> -5.25 mm, (2, 1) -> 2.5 mm, (0.4, 0) -> 0
+    (below the preload), (3, 0) -> full 10 mm, (1, 4) -> -10 mm. The spool approaches it
+    with tau = 0.02 s (default): after 0.5 s the remainder is e^-25 = 1.4e-11 of the target,
+    below the state tolerance 1e-9 m used by the integrator: abs tolerance 1e-8 m.
+    """
+    ports = "P=P T=T A=A B=B C=P D=T" if kind == "section" else "P=P T=T A=A B=B"
+    c = algebraic("tank T", "tank P p=5e6", "tank A p=1e6", "tank B p=1e6",
+                  f"tank XA p={pa!r}", f"tank XB p={pb!r}",
+                  f"{kind} V1 {ports} pilot_a=XA pilot_b=XB")
+    c.set("V1.cmd", 1.0)
+    c.step(1e-2, 50)
+    assert c["V1.spool"] == pytest.approx(spool_hand(pa, pb), abs=1e-8)
+
+
+def test_piloted_spool_single_end_and_dynamics() -> None:
+    """Only pilot_a given (b end drained): 1.55 MPa gives 5.25 mm as above. First order: at t
+    = tau = 0.02 s the spool has travelled 1 - 1/e = 63.2 % of it (a first-order step response
+    z = zt (1 - exp(-t/tau))); the integrator's local error at 1 ms steps (tau/20) is far below
+    the 1e-3 relative tolerance taken here (SDIRK2: O(h^3) per step)."""
+    c = algebraic("tank T", "tank P p=5e6", "tank A p=1e6", "tank B p=1e6", "tank XA p=1.55e6",
+                  "section V1 P=P T=T A=A B=B C=P D=T pilot_a=XA")
+    c.step(1e-3, 20)
+    assert c["V1.spool"] == pytest.approx(5.25e-3 * (1 - math.exp(-1.0)), rel=1e-3)
+
+
+@pytest.mark.parametrize(("stmt", "message"), [
+    ("section V1 P=P T=T A=A B=B C=P D=T pilot_a=XA drive=C1",
+     "parameter 'drive': a piloted spool is moved by its pilot pressures"),
+    ("section V1 P=P T=T A=A B=B C=P D=T pilot_a=XA tau=0", "needs its dynamics"),
+    ("section V1 P=P T=T A=A B=B C=P D=T pilot_a=XA pilot_b=XA", "both pilot ends"),
+    ("section V1 P=P T=T A=A B=B C=P D=T pilot_a=XA pspring0=2e6 pspring1=1e6",
+     "parameter 'pspring1'"),
+    ("section V1 P=P T=T A=A B=B C=P D=T pspring0=1e6", "not piloted"),
+    ("valve43 V1 P=P T=T A=A B=B pspring1=1e6", "not piloted"),
+    ("valve43 V1 P=P T=T A=A B=B pilot_b=XA wn=0 tau=0", "needs its dynamics"),
+])
+def test_piloted_spool_rejects_bad_input(stmt: str, message: str) -> None:
+    """The engine names the element and parameter of what it refuses."""
+    with pytest.raises(excahyd.NetlistError, match=message):
+        circuit("tank T", "tank P p=5e6", "node A V=1e-4", "node B V=1e-4", "tank XA p=1e6",
+                "cylinder C1 A=A B=B bore=0.1 rod=0.05 stroke=1", stmt)

@@ -76,6 +76,46 @@ static int check_overlaps(const exh_elem* e, const exh_param_def* par, const int
   return 0;
 }
 
+/* ---- hydraulically piloted spools (section, valve43) ------------------------------------- */
+/* Validate the pilot parameters (ports kpa, kpb, springs ks0, ks1, reference kdrive) and set
+ * aux[kaux] = 1/(pspring1 - pspring0); returns 1 when piloted, 0 when not, -1 on error */
+static int pilot_setup(exh_elem* e, const exh_param_def* par, int kpa, int kpb, int ks0,
+                       int ks1, int kdrive, int order, int kaux, char* err, int n) {
+  int piloted = e->node[kpa] >= 0 || e->node[kpb] >= 0;
+  if (!piloted) {
+    if (e->given[ks0] || e->given[ks1])
+      return exh_elem_error(e, par[e->given[ks0] ? ks0 : ks1].name, err, n, "the spool is not "
+                            "piloted (give pilot_a and/or pilot_b)");
+    return 0;
+  }
+  if (e->node[kpa] == e->node[kpb])
+    return exh_elem_error(e, par[kpb].name, err, n, "both pilot ends on one node");
+  if (e->given[kdrive])
+    return exh_elem_error(e, par[kdrive].name, err, n, "a piloted spool is moved by its pilot "
+                          "pressures, not by a ctrl (drive the joystick that pilots it)");
+  if (order == 0)
+    return exh_elem_error(e, NULL, err, n, "a piloted spool needs its dynamics (tau > 0 or "
+                          "wn > 0)");
+  if (!(e->par[ks1] > e->par[ks0]))
+    return exh_elem_error(e, par[ks1].name, err, n, "%g Pa must exceed pspring0 %g Pa",
+                          e->par[ks1], e->par[ks0]);
+  e->aux[kaux] = 1.0 / (e->par[ks1] - e->par[ks0]);
+  return 1;
+}
+/* Target travel of a piloted spool, zt = stroke sgn(d) clip((abs(d) - pspring0)/(pspring1 -
+ * pspring0)), d = p_pilot_a - p_pilot_b (a missing end at 0 Pa); adds the Jacobian of the
+ * spool's rate by the pilot pressures (the lag's rows, order 1 or 2). */
+static double pilot_target(const exh_elem* e, exh_ctx* c, int kpa, int kpb, int ks0,
+                           double ipr, double stroke, int order, int ktau, int kwn) {
+  int na = e->node[kpa], nb = e->node[kpb];
+  double d = (na >= 0 ? c->pn[na] : 0.0) - (nb >= 0 ? c->pn[nb] : 0.0), dr;
+  double r = clip01((fabs(d) - e->par[ks0]) * ipr, &dr);
+  double dzt = stroke * dr * ipr; /* dzt/dp_a = -dzt/dp_b, either sign of d */
+  if (na >= 0) spool_lag_jac(e, c, order, ktau, kwn, exh_py(c, na), dzt);
+  if (nb >= 0) spool_lag_jac(e, c, order, ktau, kwn, exh_py(c, nb), -dzt);
+  return d >= 0 ? stroke * r : -stroke * r;
+}
+
 /* ======================================================================== */
 /* varorifice                                                                 */
 #define VARORIFICE_PARAMS(X)                                                                 \
@@ -188,7 +228,16 @@ const exh_type exh_type_varorifice = {
                   "spool (twin cylinders: one)", EXH_ROLE_ACTUATOR))                         \
   X(SE_CLEAR, NUM("clearance", "m", "radial clearance of the spool in its bore (laminar "    \
                   "leakage past each overlapped edge); 0 = none", 0, 0, 0, 1e-4))            \
-  X(SE_DSPOOL, NUM("dspool", "m", "spool diameter (with clearance)", 0, 0.025, 1e-3, 0.2))
+  X(SE_DSPOOL, NUM("dspool", "m", "spool diameter (with clearance)", 0, 0.025, 1e-3, 0.2))  \
+  X(SE_PILOT_A, SENSE("pilot_a", "pilot line to the spool's a end (pushes toward positive "  \
+                      "travel); with pilot_a or pilot_b the spool is hydraulically piloted")) \
+  X(SE_PILOT_B, SENSE("pilot_b", "pilot line to the b end (negative travel); not given: "    \
+                      "that end drained (0 Pa)"))                                            \
+  X(SE_PSPRING0, NUM("pspring0", "Pa", "piloted: pilot pressure difference at which the "   \
+                     "spool starts to move (centring-spring preload; typical of the class "  \
+                     "[E])", 0, 0.5e6, 0, 1e8))                                              \
+  X(SE_PSPRING1, NUM("pspring1", "Pa", "piloted: pilot pressure difference at which it "    \
+                     "reaches full stroke (typical of the class [E])", 0, 2.5e6, 0, 1e8))
 EXH_PARAMS(SE, SECTION_PARAMS);
 #define SECTION_SIGNALS(X)                                                                   \
   X(SE_S_SPOOL, SIG("spool", "m", "spool position (positive: P->A and B->T open)",           \
@@ -217,7 +266,12 @@ static int section_setup(exh_build* b, exh_elem* e, char* err, int n) {
   const exh_fluid* fl = &b->m->fluid;
   double cl = e->par[SE_CLEAR];
   e->aux[6] = EXH_PI * e->par[SE_DSPOOL] * cl * cl * cl / (12.0 * fl->rho * fl->nu);
-  exh_claim(b, e, spool_order(e, SE_TAU, SE_WN), 1);
+  /* aux[7]: 1/(pspring1 - pspring0) of a piloted spool */
+  int order = spool_order(e, SE_TAU, SE_WN);
+  if (pilot_setup(e, SE_par, SE_PILOT_A, SE_PILOT_B, SE_PSPRING0, SE_PSPRING1, SE_DRIVE, order,
+                  7, err, n) < 0)
+    return -1;
+  exh_claim(b, e, order, 1);
   return 0;
 }
 /* the laminar conductance pi d c^3/(12 mu h0) of edge k (its overlap h0 the gap length), 0
@@ -262,8 +316,14 @@ static double section_clearance(const exh_elem* e, exh_ctx* c, double* qpa, doub
 }
 static void section_eval(const exh_elem* e, exh_ctx* c) {
   int order = spool_order(e, SE_TAU, SE_WN), col;
-  double stroke = e->par[SE_STROKE], cd = e->par[SE_CD], leak = e->par[SE_LEAK];
-  double z = spool_eval(e, c, order, stroke, SE_TAU, SE_WN, SE_ZETA, &col);
+  double stroke = e->par[SE_STROKE], cd = e->par[SE_CD], leak = e->par[SE_LEAK], z;
+  if (e->node[SE_PILOT_A] >= 0 || e->node[SE_PILOT_B] >= 0) {
+    double zt = pilot_target(e, c, SE_PILOT_A, SE_PILOT_B, SE_PSPRING0, e->aux[7], stroke,
+                             order, SE_TAU, SE_WN);
+    z = spool_lag(e, c, order, zt, SE_TAU, SE_WN, SE_ZETA, &col);
+  } else {
+    z = spool_eval(e, c, order, stroke, SE_TAU, SE_WN, SE_ZETA, &col);
+  }
   int nP = e->node[SE_P], nT = e->node[SE_T], nA = e->node[SE_A], nB = e->node[SE_B];
   int nC = e->node[SE_C], nD = e->node[SE_D];
   const int (*ed)[3] = section_edges;
@@ -316,7 +376,14 @@ const exh_type exh_type_section = {
     "(times its opening, so nothing leaks back to P); an edge open at centre (h0 <= 0) has "
     "none. It adds to `leak` (a leakage area, turbulent law) and to the flows QA, QB, QP. "
     "Spool radial clearances are a few micrometres: at c = 5 um, d = 25 mm, h0 = 1 mm and ISO "
-    "VG 46 at 40 degC (mu = 0.040 Pa s) k = 2.0e-14 m^3/(s*Pa), 25 cm^3/min at 20 MPa.",
+    "VG 46 at 40 degC (mu = 0.040 Pa s) k = 2.0e-14 m^3/(s*Pa), 25 cm^3/min at 20 MPa. "
+    "Hydraulically piloted spool (`pilot_a` and/or `pilot_b` given, e.g. from a `joystick`'s "
+    "outlets): the target travel follows the pilot pressure difference d = p_pilot_a - "
+    "p_pilot_b (a missing end drained, 0 Pa) against the centring spring, `z_t = stroke "
+    "sgn(d) clip((abs(d) - pspring0)/(pspring1 - pspring0), 0, 1)`, through the same spool "
+    "dynamics (which it then needs: tau > 0 or wn > 0); the input `cmd` is ignored and "
+    "`drive=` refused (the lever drives the joystick). The pilot chambers are pressure "
+    "sensors: the oil they displace as the spool moves is not drawn from the pilot lines.",
     .roles = EXH_ROLE_SPOOL,
     EXH_TYPE_PARAMS(SE), EXH_TYPE_SIGNALS(SE), EXH_TYPE_INPUTS(SPOOL),
     .setup = section_setup,
@@ -374,7 +441,13 @@ const exh_type exh_type_section = {
                    "open", 0, 0.2e6, 1e3, 1e7))                                              \
   X(V4_CHK_AMAX, NUM("chk_amax", "m^2", "load-check area fully open", 0, 3e-4, 1e-7, 1e-2))  \
   X(V4_DRIVE, REF("drive", "actuator", "actuator element whose MuJoCo ctrl drives this "     \
-                  "spool", EXH_ROLE_ACTUATOR))
+                  "spool", EXH_ROLE_ACTUATOR))                                               \
+  X(V4_PILOT_A, SENSE("pilot_a", "pilot line to the a end (as section's)"))                  \
+  X(V4_PILOT_B, SENSE("pilot_b", "pilot line to the b end (as section's)"))                  \
+  X(V4_PSPRING0, NUM("pspring0", "Pa", "piloted: pilot pressure difference at which the "   \
+                     "spool starts to move (as section's)", 0, 0.5e6, 0, 1e8))               \
+  X(V4_PSPRING1, NUM("pspring1", "Pa", "piloted: pilot pressure difference at full stroke " \
+                     "(as section's)", 0, 2.5e6, 0, 1e8))
 EXH_PARAMS(V4, VALVE43_PARAMS);
 #define VALVE43_SIGNALS(X)                                                                   \
   X(V4_S_SPOOL, SIG("spool", "m", "spool position (positive: P->A and B->T open)",           \
@@ -418,13 +491,24 @@ static int valve43_setup(exh_build* b, exh_elem* e, char* err, int n) {
     e->aux[i] = 1.0 / (e->par[V4_STROKE] - e->par[valve43_edges[i][1]]);
   e->aux[4] = 1.0 / e->par[V4_CHK_PR];
   e->aux[5] = 1.0 / e->par[V4_CLOSE_C];
-  exh_claim(b, e, spool_order(e, V4_TAU, V4_WN), 1);
+  /* aux[6]: 1/(pspring1 - pspring0) of a piloted spool */
+  int order = spool_order(e, V4_TAU, V4_WN);
+  if (pilot_setup(e, V4_par, V4_PILOT_A, V4_PILOT_B, V4_PSPRING0, V4_PSPRING1, V4_DRIVE, order,
+                  6, err, n) < 0)
+    return -1;
+  exh_claim(b, e, order, 1);
   return 0;
 }
 static void valve43_eval(const exh_elem* e, exh_ctx* c) {
   int order = spool_order(e, V4_TAU, V4_WN), col;
-  double stroke = e->par[V4_STROKE], cd = e->par[V4_CD], leak = e->par[V4_LEAK];
-  double z = spool_eval(e, c, order, stroke, V4_TAU, V4_WN, V4_ZETA, &col);
+  double stroke = e->par[V4_STROKE], cd = e->par[V4_CD], leak = e->par[V4_LEAK], z;
+  if (e->node[V4_PILOT_A] >= 0 || e->node[V4_PILOT_B] >= 0) {
+    double zt = pilot_target(e, c, V4_PILOT_A, V4_PILOT_B, V4_PSPRING0, e->aux[6], stroke,
+                             order, V4_TAU, V4_WN);
+    z = spool_lag(e, c, order, zt, V4_TAU, V4_WN, V4_ZETA, &col);
+  } else {
+    z = spool_eval(e, c, order, stroke, V4_TAU, V4_WN, V4_ZETA, &col);
+  }
   int nP = e->node[V4_P], nT = e->node[V4_T], nA = e->node[V4_A], nB = e->node[V4_B];
   const int (*ed)[3] = valve43_edges;
   double loss = 0, qpa, qpb;
@@ -472,7 +556,10 @@ const exh_type exh_type_valve43 = {
     "free with P blocked. Each path follows the orifice law; the loss is the sum of dp Q "
     "over all paths. `drive=` names the actuator whose MuJoCo ctrl drives the spool. The "
     "defaults of stroke and edges are `section`'s: a 20 t excavator's main control valve, "
-    "estimated (stroke 9-12 mm, P->A 80-200 mm^2 and A->T 150-300 mm^2 at full stroke).",
+    "estimated (stroke 9-12 mm, P->A 80-200 mm^2 and A->T 150-300 mm^2 at full stroke). "
+    "With `pilot_a`/`pilot_b` the spool is hydraulically piloted as `section`'s (target "
+    "from the pilot pressure difference against `pspring0`..`pspring1`, `cmd` ignored, no "
+    "`drive=`).",
     .roles = EXH_ROLE_SPOOL,
     EXH_TYPE_PARAMS(V4), EXH_TYPE_SIGNALS(V4), EXH_TYPE_INPUTS(SPOOL),
     .setup = valve43_setup,

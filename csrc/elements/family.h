@@ -139,11 +139,10 @@ static inline int spool_order(const exh_elem* e, int ktau, int kwn) {
   if (e->par[ktau] > 0) return 1;
   return 0;
 }
-/* target position from the command input (the type's first input); spool position and its
- * state column (-1 without dynamics) */
-static inline double spool_eval(const exh_elem* e, exh_ctx* c, int order, double stroke,
-                                int ktau, int kwn, int kzeta, int* col) {
-  double zt = c->u[e->u0] * stroke;
+/* Spool travel through its dynamics toward the target zt (m): spool position and its state
+ * column (-1 without dynamics) */
+static inline double spool_lag(const exh_elem* e, exh_ctx* c, int order, double zt, int ktau,
+                               int kwn, int kzeta, int* col) {
   if (order == 0) {
     *col = -1;
     return zt;
@@ -165,6 +164,18 @@ static inline double spool_eval(const exh_elem* e, exh_ctx* c, int order, double
     exh_jac(c, iz + 1, iz + 1, -2.0 * ze * wn);
   }
   return z;
+}
+/* the Jacobian of the spool's rate by a state k on which its target depends (dzt/dy_k), for
+ * a spool with dynamics (order 1 or 2) */
+static inline void spool_lag_jac(const exh_elem* e, exh_ctx* c, int order, int ktau, int kwn,
+                                 int k, double dzt) {
+  if (order == 1) exh_jac(c, e->y0, k, dzt / e->par[ktau]);
+  else if (order == 2) exh_jac(c, e->y0 + 1, k, e->par[kwn] * e->par[kwn] * dzt);
+}
+/* target position from the command input (the type's first input) */
+static inline double spool_eval(const exh_elem* e, exh_ctx* c, int order, double stroke,
+                                int ktau, int kwn, int kzeta, int* col) {
+  return spool_lag(e, c, order, c->u[e->u0] * stroke, ktau, kwn, kzeta, col);
 }
 /* spool states start at rest, the command at 0 */
 void exh_spool_init(const exh_model* m, const exh_elem* e, double* u, double* y, double* ds);
