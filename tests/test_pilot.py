@@ -213,3 +213,45 @@ def test_piloted_spool_rejects_bad_input(stmt: str, message: str) -> None:
     with pytest.raises(excahyd.NetlistError, match=message):
         circuit("tank T", "tank P p=5e6", "node A V=1e-4", "node B V=1e-4", "tank XA p=1e6",
                 "cylinder C1 A=A B=B bore=0.1 rod=0.05 stroke=1", stmt)
+
+
+# ============================================================================================
+# 3. Holding valve released by a pilot line
+# ============================================================================================
+@pytest.mark.parametrize(
+    ("p_out", "p_pilot", "area_frac"),
+    [
+        (8e6, 0.0, 0.0),  # held, no pilot
+        (8e6, 0.4e6, 0.0),  # pilot below ppilot = 0.5 MPa: held whatever the load
+        (8e6, 1.0e6, 0.5),  # rr = sramp((1.0 - 0.5)/1.0) = 0.5: half open
+        (10e6, 1.0e6, 0.5),  # the same at 10 MPa load: independent of the load
+        (2e6, 1.0e6, 0.5),  # and at 2 MPa
+        (8e6, 2.0e6, 1.0),  # above ppilot + pprange = 1.5 MPa: fully open
+    ],
+)
+def test_holding_released_by_the_pilot_alone(p_out: float, p_pilot: float,
+                                             area_frac: float) -> None:
+    """release=1: the reverse opening follows p_pilot only, rr = sramp((p_pilot - ppilot)/
+    pprange), ppilot 0.5 MPa, pprange 1 MPa (defaults); the valve side at 0 (tank), so the
+    free path is shut (rf = 0) and A = amax rr, amax 1e-5 m^2. At rr = 0.5 the linear middle
+    gives (0.5 - 0.05)/0.9 = 0.5. Reverse flow out -> in by the orifice law (turbulent: pt(5e-6)
+    = 8.5 kPa). The default law at (8 MPa, 1 MPa) would stay shut (1 - 0.5 - 8/4 < 0), at 10 MPa
+    too. Round-off tolerance."""
+    c = algebraic("tank T", "tank I", f"tank O p={p_out!r}", f"tank X p={p_pilot!r}",
+                  "holding HV1 in=I out=O pilot=X amax=1e-5 release=1",
+                  "holding HV2 in=I out=O pilot=X amax=1e-5")
+    q = c["HV1.Q"]
+    assert q == pytest.approx(turbulent_q(-p_out, 1e-5 * area_frac), rel=ROUND, abs=1e-15)
+    assert c["HV1.open"] == pytest.approx(area_frac, rel=ROUND)
+    if p_pilot <= 1.0e6:
+        assert c["HV2.Q"] == 0.0  # the differential valve holds these loads
+
+
+@pytest.mark.parametrize(("stmt", "message"), [
+    ("holding HV1 in=I out=O pilot=X amax=1e-5 release=0.5", "parameter 'release'"),
+    ("holding HV1 in=I out=O pilot=X amax=1e-5 release=1 ratio=3", "parameter 'ratio'"),
+    ("holding HV1 in=I out=O pilot=X amax=1e-5 release=2", "release"),
+])
+def test_holding_release_rejects_bad_input(stmt: str, message: str) -> None:
+    with pytest.raises(excahyd.NetlistError, match=message):
+        circuit("tank T", "tank I", "node O V=1e-4", "tank X p=1e6", stmt)

@@ -299,7 +299,10 @@ const exh_type exh_type_overload = {
   X(HV_PPRANGE, NUM("pprange", "Pa", "further pilot pressure to open fully", 0, 1.0e6, 1e2,  \
                     1e8))                                                                    \
   X(HV_LEAK, NUM("leak", "m^2", "leakage area when closed (drift)", 0, 0, 0, 1e-4))          \
-  X(HV_CD, NUM("Cd", "-", "discharge coefficient", 0, 0.62, 0.05, 1))
+  X(HV_CD, NUM("Cd", "-", "discharge coefficient", 0, 0.62, 0.05, 1))                        \
+  X(HV_RELEASE, NUM("release", "-", "reverse-path release (integer): 0 (default) pilot "     \
+                    "against the load (ratio), 1 by the pilot pressure alone (a separate "   \
+                    "release piston: anti-drift valves released by a pilot line)", 0, 0, 0, 1))
 EXH_PARAMS(HV, HOLDING_PARAMS);
 #define HOLDING_SIGNALS(X)                                                                   \
   X(HV_S_Q, SIG("Q", "m^3/s", "flow in -> out", EXH_SIG_FLOW))                               \
@@ -308,6 +311,11 @@ EXH_PARAMS(HV, HOLDING_PARAMS);
   X(HV_S_E, SIG("E", "J", "energy dissipated", EXH_SIG_LOSS))
 EXH_SIGNALS(HV, HOLDING_SIGNALS);
 static int holding_setup(exh_build* b, exh_elem* e, char* err, int n) {
+  if (e->par[HV_RELEASE] != floor(e->par[HV_RELEASE]))
+    return exh_elem_error(e, "release", err, n, "%g is not an integer", e->par[HV_RELEASE]);
+  if (e->par[HV_RELEASE] == 1 && e->given[HV_RATIO])
+    return exh_elem_error(e, "ratio", err, n, "a valve released by the pilot alone "
+                          "(release=1) has no pilot ratio");
   e->aux[0] = 1.0 / e->par[HV_PRANGE];
   e->aux[1] = 1.0 / e->par[HV_PPRANGE];
   e->aux[2] = 1.0 / e->par[HV_RATIO];
@@ -321,14 +329,16 @@ static void holding_eval(const exh_elem* e, exh_ctx* c) {
   double df, dr;
   double rf = exh_sramp((dp - e->par[HV_PCRACK]) * e->aux[0], 0.1, &df);
   df *= e->aux[0];
-  /* reverse opening when ratio (p_pilot - ppilot) exceeds the load p_out - p_in */
-  double pi = c->pn[pl] - e->par[HV_PPILOT] + dp * e->aux[2];
+  /* reverse opening when ratio (p_pilot - ppilot) exceeds the load p_out - p_in, or (release
+   * 1) when p_pilot exceeds ppilot */
+  int alone = e->par[HV_RELEASE] == 1;
+  double pi = c->pn[pl] - e->par[HV_PPILOT] + (alone ? 0.0 : dp * e->aux[2]);
   double rr = exh_sramp(pi * e->aux[1], 0.1, &dr);
   dr *= e->aux[1];
   double r = rf + rr - rf * rr; /* either path open */
   double am = e->par[HV_AMAX];
   double A = am * r + e->par[HV_LEAK];
-  double drdp = df * (1 - rr) + dr * (1 - rf) * e->aux[2];
+  double drdp = df * (1 - rr) + (alone ? 0.0 : dr * (1 - rf) * e->aux[2]);
   double drdpl = dr * (1 - rf);
   int k[3] = {ya, yb, yp};
   double dA[3] = {am * drdp, -am * drdp, am * drdpl};
@@ -347,8 +357,13 @@ const exh_type exh_type_holding = {
     .name = "holding",
     .doc = "Pilot-operated check (holding / anti-drift valve) between the valve line `in` and "
     "the actuator line `out`: free flow in -> out like `check`; the reverse path opens when "
-    "`p_pilot - ppilot + (p_in - p_out)/ratio > 0`, fully after `pprange` more. The area is "
-    "`amax (rf + rr - rf rr) + leak`.",
+    "`p_pilot - ppilot + (p_in - p_out)/ratio > 0`, fully after `pprange` more: `rr = "
+    "sramp((p_pilot - ppilot + (p_in - p_out)/ratio)/pprange)` (corners 0.1). With "
+    "`release=1` a separate release piston lifts the poppet by the pilot pressure alone, "
+    "whatever the load, `rr = sramp((p_pilot - ppilot)/pprange)`, as anti-drift valves "
+    "released by a pilot line (from the joystick's outlet that lowers the load) work. The "
+    "area is `amax (rf + rr - rf rr) + leak`, rf the free-flow opening `sramp((p_in - p_out "
+    "- pcrack)/prange)`.",
     .roles = EXH_ROLE_WORKLINE,
     EXH_TYPE_PARAMS(HV), EXH_TYPE_SIGNALS(HV),
     .setup = holding_setup,
