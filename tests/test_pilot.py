@@ -197,6 +197,33 @@ def test_piloted_spool_single_end_and_dynamics() -> None:
     assert c["V1.spool"] == pytest.approx(5.25e-3 * (1 - math.exp(-1.0)), rel=1e-3)
 
 
+@pytest.mark.parametrize("kind", ["section V1 P=P T=T A=A B=B C=P D=T",
+                                  "valve43 V1 P=P T=T A=A B=B"])
+@pytest.mark.parametrize("dyn", ["tau=0.02", "wn=200 zeta=0.7"])
+@pytest.mark.parametrize("pilot", ["pilot_a=a", "pilot_b=a"])
+def test_piloted_spool_jacobian_by_the_pilot_pressure(kind: str, dyn: str, pilot: str) -> None:
+    """The spool's rate depends on the pilot node's pressure: the Jacobian must hold that
+    column (exact, through the solver's scaling of pressure columns by the modulus). Rig: a
+    1e-9 m^3/s flow source fills pilot node a (10 cm^3, p0 = 1.5 MPa, gas-free oil of constant
+    modulus: p rises 150 Pa per 1 ms step, linear in its state), the spool in the linear
+    middle of its law (target linear in p_a), all ports tanks: the whole system is linear, so
+    Newton with the exact Jacobian needs exactly as many iterations as with the pilot on a
+    tank (no pressure dependence at all), 3 per step here. Without the pilot column (checked
+    by removing it: 5, then 4 per step) or with a wrong one it needs more."""
+    def iterations(pilot_stmt: str) -> list[float]:
+        c = circuit("fluid alpha=0", "tank T", "tank P p=5e6", "tank A p=1e6", "tank B p=1e6",
+                    "tank X p=1.5e6", "node a V=1e-5 p0=1.5e6",
+                    "flowsource F in=T out=a Q=1e-9", f"{kind} {pilot_stmt} {dyn}")
+        its = []
+        for _ in range(5):
+            c.step(1e-3, 1)
+            its.append(c["solver.iter"])
+        assert c["a.p"] == pytest.approx(1.5e6 + 5 * 150.0, rel=1e-12)
+        return its
+
+    assert iterations(pilot) == iterations(pilot.replace("=a", "=X"))
+
+
 @pytest.mark.parametrize(("stmt", "message"), [
     ("section V1 P=P T=T A=A B=B C=P D=T pilot_a=XA drive=C1",
      "parameter 'drive': a piloted spool is moved by its pilot pressures"),
