@@ -32,21 +32,25 @@ NETLIST = (
     "relief KPP in=PP out=T pcrack={pc!r} pfull={pf!r} amax={am!r}; "
     "joystick J P=PP T=T a=a b=b {drive}; "
     "section P1 P=S T=T A=A B=B C=S D=T pilot_a=a pilot_b=b amax_PA={apa!r} amax_BT={abt!r}; "
-    "cylinder lift A=A B=B bore={bore} rod={rod} stroke={stroke} Lmin={lmin} VdA=0 VdB=0 "
-    "Fpre=0 fc=0 b=0")
+    "cylinder lift A={cap} B=B bore={bore} rod={rod} stroke={stroke} Lmin={lmin} VdA=0 VdB=0 "
+    "Fpre=0 fc=0 b=0{extra}")
+# anti-drift valve in the cap line, released by the lowering pilot line b
+HOLDING = "; node AC V=1e-4; holding HV in=A out=AC pilot=b amax={ahv!r} release=1"
+AHV = 5e-5  # m^2, holding valve fully open
 
 
-def netlist(drive: str = "drive=lift") -> str:
+def netlist(drive: str = "drive=lift", holding: bool = False) -> str:
     return NETLIST.format(ps=PS, q=QPIL, pc=PCRACK, pf=PFULL, am=AMAX_R, drive=drive,
                           apa=AMAX_PA, abt=AMAX_BT, bore=BORE, rod=ROD, stroke=STROKE,
-                          lmin=LMIN)
+                          lmin=LMIN, cap="AC" if holding else "A",
+                          extra=HOLDING.format(ahv=AHV) if holding else "")
 
 
-def rig_xml() -> str:
+def rig_xml(holding: bool = False) -> str:
     return f"""<mujoco model="pilot_rig">
   <option timestep="0.001" integrator="implicitfast"/>
   <extension><plugin plugin="excahyd.hydraulics"><instance name="hyd">
-    <config key="netlist" value="{netlist()}"/>
+    <config key="netlist" value="{netlist(holding=holding)}"/>
   </instance></plugin></extension>
   <worldbody>
     <site name="base" pos="0 0 0"/>
@@ -134,3 +138,43 @@ def test_standalone_lever_the_other_way() -> None:
     b = energy_balance(c.signals(), c)
     assert b.losses["J"] > 0 and b.losses["KPP"] > 0
     assert abs(b.residual) <= 1e-6 * b.pump_work
+
+
+def test_lowering_through_the_holding_valve_released_by_the_pilot_line() -> None:
+    """The cap line passes an anti-drift valve HV (release=1) piloted by J's outlet b. In
+    neutral it holds the load (no leakage anywhere in the cap line: the mass does not move,
+    drift < 1 um in 0.5 s). ctrl -0.82 sets b to 2.12 MPa (r = 0.8), above ppilot + pprange =
+    1.5 MPa, so HV is fully open (5e-5 m^2) and the spool at -8.1 mm: P->B 1.2e-4 (8.1 -
+    1.5)/8.5 = 9.32e-5 m^2 (the default amax_PB) in series with the load check (3e-4 m^2,
+    fully open at a drop >> 0.3 MPa): 8.90e-5 m^2; A->T 2e-4 (8.1 - 1)/9 = 1.578e-4 m^2 (the
+    default amax_AT) in series with HV: 4.76e-5 m^2. Steady lowering at speed u = -v: AA u =
+    Cd A_cap sqrt(2 p_cap/rho), AB u = Cd A_PB sqrt(2 (p_S - p_B)/rho), p_cap AA - p_B AB =
+    m g (no friction): bisection, u = 0.356 m/s, p_cap = 3.90 MPa (the rod side's
+    4.37 MPa pushes the load down through the meter-out edge). Tolerance 2e-4 relative as in the lifting test (the spool
+    within 5e-7 m of its target, 7.6e-5 of the 6.6 mm P->B opening)."""
+    m = mujoco.MjModel.from_xml_string(rig_xml(holding=True))
+    d = mujoco.MjData(m)
+    excahyd.equilibrate(m, d)
+    z0 = d.qpos[0]
+    for _ in range(500):
+        mujoco.mj_step(m, d)
+    assert abs(d.qpos[0] - z0) < 1e-6
+    d.ctrl[0] = -0.82
+    for _ in range(300):  # 0.3 s at 0.36 m/s: 0.11 m of the 0.2 m left above the stop
+        mujoco.mj_step(m, d)
+    s = excahyd.read_signals(m, d)
+    assert 2.12e6 - 100 < s["b.p"] <= 2.12e6
+    assert s["HV.open"] == 1.0
+    z = spool_hand(-0.82)
+    assert s["P1.spool"] == pytest.approx(z, abs=5e-7)
+    apb = series_area(1.2e-4 * (-z - 1.5e-3) / 8.5e-3, CHK_AMAX)
+    acap = series_area(2e-4 * (-z - 1.0e-3) / 9e-3, AHV)
+    assert max(transition_pressure(apb), transition_pressure(acap)) < 10e3
+
+    def pressures(u: float) -> tuple[float, float]:
+        pb = PS - RHO / 2 * (AB * u / (0.62 * apb)) ** 2
+        return (MASS * G + pb * AB) / AA, pb
+
+    u = bisect(lambda u: turbulent_q(pressures(u)[0], acap) - AA * u, 0.0, 2.0)
+    assert d.qvel[0] == pytest.approx(-u, rel=2e-4)
+    assert s["AC.p"] == pytest.approx(pressures(u)[0], rel=2e-4)
