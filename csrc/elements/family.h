@@ -165,8 +165,10 @@ static inline double spool_lag(const exh_elem* e, exh_ctx* c, int order, double 
   }
   return z;
 }
-/* the Jacobian of the spool's rate by a state k on which its target depends (dzt/dy_k), for
- * a spool with dynamics (order 1 or 2) */
+/* the Jacobian of the spool's rate by a state k on which its target depends, dzt the
+ * target's derivative (for a node's column exh_py: by its pressure, as every element gives
+ * it; the solver turns pressure columns into volume-potential ones), for a spool with
+ * dynamics (order 1 or 2) */
 static inline void spool_lag_jac(const exh_elem* e, exh_ctx* c, int order, int ktau, int kwn,
                                  int k, double dzt) {
   if (order == 1) exh_jac(c, e->y0, k, dzt / e->par[ktau]);

@@ -104,8 +104,8 @@ const exh_type exh_type_reducing = {
     "3-way valve relieves a secondary pushed above its setting: `A_AT = amax_T sramp((pc - "
     "pset - band)/prange_T) + leak`. Both paths follow the orifice law; the loss is "
     "`(p_P - p_A) Q + (p_A - p_T) QT`. The operator's joystick valve of a pilot circuit is "
-    "one of these (pilot supply 3.9-4.9 MPa on 20 t excavators: CAT 320D3, Kobelco SK200-6 "
-    "specifications).",
+    "two of these worked by a lever (`joystick`; pilot supply 3.9-4.9 MPa on 20 t "
+    "excavators: CAT 320D3, Kobelco SK200-6 specifications).",
     EXH_TYPE_PARAMS(PR), EXH_TYPE_SIGNALS(PR),
     .setup = reducing_setup,
     .eval = reducing_eval,
