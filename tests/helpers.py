@@ -106,3 +106,34 @@ def ringing_frequency(model, data, kick: float, nstep: int, min_periods: int = 1
              for i in range(len(v) - 1) if v[i] > 0 >= v[i + 1]]
     assert len(cross) > min_periods, f"only {len(cross)} crossings"
     return 2 * math.pi * (len(cross) - 1) / (cross[-1] - cross[0])
+
+
+def slider_rig_xml(netlist: str, *, mass: float, lmin: float, stroke: float, x0: float,
+                   model: str = "rig", integrator: str = "implicitfast",
+                   actuator: str | None = None, sensor: bool = True) -> str:
+    """The slider rig MJCF: a mass (kg) on a vertical slide, a cylinder `lift` on the spatial
+    tendon `lift_pins` between a ground pin and the mass, limited to [lmin, lmin + stroke] (m),
+    the piston at extension x0 (m); the plugin instance `hyd` runs `netlist`, and its signal
+    sensor `hydsig` is there unless `sensor` is False. `actuator` replaces the actuator line."""
+    act = ('<plugin name="lift" instance="hyd" tendon="lift_pins"/>' if actuator is None
+           else actuator)
+    sen = '<sensor><plugin name="hydsig" instance="hyd"/></sensor>' if sensor else ""
+    return f"""<mujoco model="{model}">
+  <option timestep="0.001" integrator="{integrator}"/>
+  <extension><plugin plugin="excahyd.hydraulics"><instance name="hyd">
+    <config key="netlist" value="{netlist}"/>
+  </instance></plugin></extension>
+  <worldbody>
+    <site name="base" pos="0 0 0"/>
+    <body name="mass" pos="0 0 {lmin + x0}">
+      <joint name="z" type="slide" axis="0 0 1" range="{-x0 - 0.05} {stroke - x0 + 0.05}"/>
+      <inertial pos="0 0 0" mass="{mass}" diaginertia="1 1 1"/>
+      <site name="top" pos="0 0 0"/>
+    </body>
+  </worldbody>
+  <tendon><spatial name="lift_pins" limited="true" range="{lmin} {lmin + stroke}"
+    solreflimit="0.002 1">
+    <site site="base"/><site site="top"/></spatial></tendon>
+  <actuator>{act}</actuator>
+  {sen}
+</mujoco>"""

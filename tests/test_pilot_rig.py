@@ -13,7 +13,7 @@ import excahyd
 import mujoco
 import pytest
 from excahyd.energy import energy_balance
-from helpers import bisect, circuit, series_area, transition_pressure, turbulent_q
+from helpers import bisect, circuit, series_area, slider_rig_xml, transition_pressure, turbulent_q
 
 G, RHO = 9.81, 870.0
 BORE, ROD, STROKE, LMIN, X0, MASS = 0.1, 0.05, 0.8, 1.0, 0.2, 500.0
@@ -47,25 +47,8 @@ def netlist(drive: str = "drive=lift", holding: bool = False) -> str:
 
 
 def rig_xml(holding: bool = False) -> str:
-    return f"""<mujoco model="pilot_rig">
-  <option timestep="0.001" integrator="implicitfast"/>
-  <extension><plugin plugin="excahyd.hydraulics"><instance name="hyd">
-    <config key="netlist" value="{netlist(holding=holding)}"/>
-  </instance></plugin></extension>
-  <worldbody>
-    <site name="base" pos="0 0 0"/>
-    <body name="mass" pos="0 0 {LMIN + X0}">
-      <joint name="z" type="slide" axis="0 0 1" range="{-X0 - 0.05} {STROKE - X0 + 0.05}"/>
-      <inertial pos="0 0 0" mass="{MASS}" diaginertia="1 1 1"/>
-      <site name="top" pos="0 0 0"/>
-    </body>
-  </worldbody>
-  <tendon><spatial name="lift_pins" limited="true" range="{LMIN} {LMIN + STROKE}"
-    solreflimit="0.002 1">
-    <site site="base"/><site site="top"/></spatial></tendon>
-  <actuator><plugin name="lift" instance="hyd" tendon="lift_pins"/></actuator>
-  <sensor><plugin name="hydsig" instance="hyd"/></sensor>
-</mujoco>"""
+    return slider_rig_xml(netlist(holding=holding), mass=MASS, lmin=LMIN, stroke=STROKE,
+                          x0=X0, model="pilot_rig")
 
 
 def spool_hand(cmd: float) -> float:

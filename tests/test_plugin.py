@@ -33,27 +33,8 @@ def rig_xml(mass: float = 1000.0, netlist_extra: str = "", cyl_extra: str = "",
     net = (f"excahyd 1; fluid alpha=0 beta=1.5e9; tank T; node A V={VH}; node B V={VH}; "
            f"{supply}cylinder lift A=A B=B bore={BORE} rod={ROD} stroke={STROKE} "
            f"Lmin={LMIN} VdA=0 VdB=0 {cyl_extra}; {netlist_extra}")
-    act = ('<plugin name="lift" instance="hyd" tendon="lift_pins"/>' if actuator is None
-           else actuator)
-    return f"""<mujoco model="rig">
-  <option timestep="0.001" integrator="{integrator}"/>
-  <extension><plugin plugin="excahyd.hydraulics"><instance name="hyd">
-    <config key="netlist" value="{net}"/>
-  </instance></plugin></extension>
-  <worldbody>
-    <site name="base" pos="0 0 0"/>
-    <body name="mass" pos="0 0 {LMIN + x0}">
-      <joint name="z" type="slide" axis="0 0 1" range="{-x0 - 0.05} {STROKE - x0 + 0.05}"/>
-      <inertial pos="0 0 0" mass="{mass}" diaginertia="1 1 1"/>
-      <site name="top" pos="0 0 0"/>
-    </body>
-  </worldbody>
-  <tendon><spatial name="lift_pins" limited="true" range="{LMIN} {LMIN + STROKE}"
-    solreflimit="0.002 1">
-    <site site="base"/><site site="top"/></spatial></tendon>
-  <actuator>{act}</actuator>
-  <sensor><plugin name="hydsig" instance="hyd"/></sensor>
-</mujoco>"""
+    return helpers.slider_rig_xml(net, mass=mass, lmin=LMIN, stroke=STROKE, x0=x0,
+                                  integrator=integrator, actuator=actuator)
 
 
 def make(xml: str) -> tuple[mujoco.MjModel, mujoco.MjData]:

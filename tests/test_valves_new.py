@@ -16,7 +16,15 @@ import excahyd
 import pytest
 from excahyd.energy import energy_balance
 from helpers import RHO as RHO_
-from helpers import algebraic, bisect, circuit, series_area, sramp_linear, turbulent_q
+from helpers import (
+    algebraic,
+    bisect,
+    circuit,
+    series_area,
+    slider_rig_xml,
+    sramp_linear,
+    turbulent_q,
+)
 
 ROUND = 1e-12  # relative tolerance of closed-form comparisons: round-off only
 
@@ -358,28 +366,13 @@ AA = 3.141592653589793 / 4 * 0.1**2  # 7.854e-3 m^2
 AB = AA - 3.141592653589793 / 4 * 0.05**2  # 5.890e-3 m^2
 QI = 20e-6 * 157.08 / (2 * 3.141592653589793)  # pump flow, 5.0e-4 m^3/s
 KLEAK = 0.05 * QI / 16e6  # pump leakage, m^3/(s Pa)
-RIG = """<mujoco model="valve43_rig">
-  <option timestep="0.001" integrator="implicitfast"/>
-  <extension><plugin plugin="excahyd.hydraulics"><instance name="hyd">
-    <config key="netlist" value="excahyd 1; fluid alpha=0 beta=1.5e9; tank T;
-      node P V=1e-3; node A V=5e-4; node B V=5e-4;
-      pump H1 in=T out=P D=20e-6 speed=157.08 etav=0.95 prated=16e6;
-      relief KP1 in=P out=T pcrack=15e6 pfull=16.5e6 amax=2e-5;
-      valve43 V1 P=P T=T A=A B=B centre=2 close_centre=3e-3 tau=0.02 drive=lift;
-      cylinder lift A=A B=B bore=0.1 rod=0.05 stroke=0.8 Lmin=1.0 VdA=0 VdB=0 Fpre=0 fc=0 b=0"/>
-  </instance></plugin></extension>
-  <worldbody>
-    <site name="base" pos="0 0 0"/>
-    <body name="mass" pos="0 0 1.2">
-      <joint name="z" type="slide" axis="0 0 1" range="-0.25 0.65"/>
-      <inertial pos="0 0 0" mass="200" diaginertia="1 1 1"/>
-      <site name="top" pos="0 0 0"/>
-    </body>
-  </worldbody>
-  <tendon><spatial name="lift_pins" limited="true" range="1.0 1.8" solreflimit="0.002 1">
-    <site site="base"/><site site="top"/></spatial></tendon>
-  <actuator><plugin name="lift" instance="hyd" tendon="lift_pins"/></actuator>
-</mujoco>"""
+RIG = slider_rig_xml(
+    "excahyd 1; fluid alpha=0 beta=1.5e9; tank T; node P V=1e-3; node A V=5e-4; node B V=5e-4;"
+    " pump H1 in=T out=P D=20e-6 speed=157.08 etav=0.95 prated=16e6;"
+    " relief KP1 in=P out=T pcrack=15e6 pfull=16.5e6 amax=2e-5;"
+    " valve43 V1 P=P T=T A=A B=B centre=2 close_centre=3e-3 tau=0.02 drive=lift;"
+    " cylinder lift A=A B=B bore=0.1 rod=0.05 stroke=0.8 Lmin=1.0 VdA=0 VdB=0 Fpre=0 fc=0 b=0",
+    mass=200, lmin=1.0, stroke=0.8, x0=0.2, model="valve43_rig", sensor=False)
 
 
 def test_valve43_spool_drives_a_cylinder_from_mujoco_ctrl() -> None:

@@ -6,7 +6,7 @@ void exh_spool_init(const exh_model* m, const exh_elem* e, double* u, double* y,
   u[e->u0] = 0.0;
   for (int i = 0; i < e->ny; i++) y[e->y0 + i] = 0.0;
 }
-double exh_spool_ytol(const exh_elem* e, int k) { return k == 1 ? 1e-6 : 1e-9; }
+double exh_travel_ytol(const exh_elem* e, int k) { return k == 1 ? 1e-6 : 1e-9; }
 EXH_INPUTS(SPOOL, EXH_CMD_INPUTS);
 
 /* ---- the paths of spool valves (section, valve43) ----------------------------------------- */
@@ -179,7 +179,7 @@ const exh_type exh_type_varorifice = {
     .setup = varorifice_setup,
     .init = exh_spool_init,
     .eval = varorifice_eval,
-    .ytol = exh_spool_ytol,
+    .ytol = exh_travel_ytol,
 };
 
 /* ======================================================================== */
@@ -389,7 +389,7 @@ const exh_type exh_type_section = {
     .setup = section_setup,
     .init = exh_spool_init,
     .eval = section_eval,
-    .ytol = exh_spool_ytol,
+    .ytol = exh_travel_ytol,
 };
 
 /* ======================================================================== */
@@ -565,5 +565,5 @@ const exh_type exh_type_valve43 = {
     .setup = valve43_setup,
     .init = exh_spool_init,
     .eval = valve43_eval,
-    .ytol = exh_spool_ytol,
+    .ytol = exh_travel_ytol,
 };

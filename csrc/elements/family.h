@@ -183,8 +183,8 @@ static inline double spool_eval(const exh_elem* e, exh_ctx* c, int order, double
 }
 /* spool states start at rest, the command at 0 */
 void exh_spool_init(const exh_model* m, const exh_elem* e, double* u, double* y, double* ds);
-/* tolerances of spool states: travel 1e-9 m, its rate (second order) 1e-6 m/s */
-double exh_spool_ytol(const exh_elem* e, int k);
+/* tolerances of a travel state and its rate: 1e-9 m, 1e-6 m/s (spools, poppets) */
+double exh_travel_ytol(const exh_elem* e, int k);
 /* Area of a metering edge for opening travel s (m, positive opens): the linear law with
  * overlap h0 (positive = overlapped) up to the full stroke, or the table when given, plus a
  * leakage area. irange = 1/(stroke - h0), from setup. */

@@ -143,8 +143,6 @@ static int relief_setup(exh_build* b, exh_elem* e, char* err, int n) {
 static void relief_init(const exh_model* m, const exh_elem* e, double* u, double* y, double* ds) {
   for (int i = 0; i < e->ny; i++) y[e->y0 + i] = 0.0;
 }
-/* poppet lift 1e-9 m, its velocity 1e-6 m/s */
-static double relief_ytol(const exh_elem* e, int k) { return k == 1 ? 1e-6 : 1e-9; }
 /* static relief area and dA/d(dp) */
 static double relief_area(const exh_elem* e, double dp, double* dadp, double* lift) {
   double A = open_area(dp, e->par[RV_PCRACK], e->aux[0], e->par[RV_AMAX], e->par[RV_LEAK],
@@ -218,7 +216,7 @@ const exh_type exh_type_relief = {
     .setup = relief_setup,
     .init = relief_init,
     .eval = relief_eval,
-    .ytol = relief_ytol,
+    .ytol = exh_travel_ytol, /* poppet lift and velocity */
 };
 
 /* ======================================================================== */

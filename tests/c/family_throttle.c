@@ -71,5 +71,5 @@ const exh_type exh_type_throttle = {
     .setup = throttle_setup,
     .init = exh_spool_init,
     .eval = throttle_eval,
-    .ytol = exh_spool_ytol,
+    .ytol = exh_travel_ytol,
 };
