@@ -1,7 +1,7 @@
 /* excahyd circuit engine: public C interface (versioned, small).
  *
  * A circuit is built once from a netlist text into an immutable exh_model.
- * Everything that evolves (inputs, node pressures, spool positions, pump
+ * Everything that evolves (inputs, node states (pressure potentials), spools, pump
  * displacements, poppets, energy accumulators, solver counters) lives in one
  * flat array of doubles, the state, of length exh_nstate(). A work buffer
  * (exh_work) holds scratch memory for stepping: one per thread, never shared.
